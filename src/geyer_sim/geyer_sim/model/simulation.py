@@ -146,7 +146,8 @@ class Simulation:
     ) -> None:
         """``record_period_s``: period of the recorded rows. ``keep_history=False`` records
         nothing (``result()`` is then empty; gait events are resolved per ``advance`` call):
-        for long-running front ends such as the ROS node, which only need the current state.
+        for long-running front ends such as the ROS node, which only need the current state
+        (or the rows of one block at a time, :meth:`advance_rows`).
         """
         self.params = params if params is not None else load_parameters()
         self.constants: ModelConstants = build_constants(self.params)
@@ -157,8 +158,6 @@ class Simulation:
             raise ParameterError(
                 f"record_period_s: {record_period_s:g} s is not a multiple of integration.dt_s = {dt:g} s"
             )
-        if not keep_history:
-            self.record_every = 2**62  # never reached: no rows
         self._adaptive = self.params.integrator == "ros2w"
         self._workspace = make_workspace()
         self._stages = make_stage_buffers()
@@ -254,6 +253,40 @@ class Simulation:
             self.fall_cause = kernel.FALL_CAUSES[cause]
             self.fall_time_s = self.time_s
         return rows
+
+    def advance_rows(self, rows_out: np.ndarray, assist_torque_nm: np.ndarray | None = None) -> int:
+        """Integrate ``len(rows_out)`` record periods with a held clinical assistance (6,), N·m.
+
+        Writes the row of the state at the end of each period into ``rows_out`` (shape
+        (n, ``kernel.N_COLUMNS``)) and returns how many it wrote: fewer at a fall (the fallen
+        state itself is then ``state_row``), 0 once fallen. Gait events and the history
+        (with ``keep_history``) are updated as by :meth:`advance`. The compiled loop runs
+        without the GIL, so another thread may run Python meanwhile, but none may use this
+        ``Simulation`` until the call returns (``geyer_sim.nodes.core_pipeline``).
+        """
+        if self.fallen:
+            return 0
+        if rows_out.ndim != 2 or rows_out.shape[1] != kernel.N_COLUMNS or not rows_out.flags.c_contiguous:
+            raise ValueError(f"rows_out: expected a C-contiguous (n, {kernel.N_COLUMNS}) array, "
+                             f"got shape {rows_out.shape}")
+        if assist_torque_nm is None:
+            self._assist_phi[:] = 0.0
+        else:
+            self._assist_phi[:] = clinical_to_phi_torque(assist_torque_nm)
+        t0 = time.perf_counter()
+        advance = context.advance_adaptive if self._adaptive else context.advance_fixed
+        # the adaptive loop counts neural ticks, the fixed one steps: both are steps of C.dt
+        _, n_rows, cause = advance(self._context, len(rows_out) * self.record_every, rows_out)
+        self._wall_s += time.perf_counter() - t0
+        rows = rows_out[:n_rows]
+        if n_rows and self.keep_history:
+            self._chunks.append(rows.copy())
+        self._track_events(rows)
+        if cause != kernel.FALL_NONE:
+            self.fallen = True
+            self.fall_cause = kernel.FALL_CAUSES[cause]
+            self.fall_time_s = self.time_s
+        return n_rows
 
     def _track_events(self, rows: np.ndarray) -> None:
         """Heel strikes and toe-offs from the stance flags of the recorded rows and the final state.

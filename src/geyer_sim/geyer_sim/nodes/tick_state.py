@@ -22,7 +22,7 @@ import numpy as np
 from ..model import kernel
 from ..model.constants import TERRAIN_CODES
 from ..model.simulation import CLINICAL_OFFSET_RAD, PHI_TO_JOINT, Simulation
-from ..model.state import IA_HAT, IX_HIP
+from ..model.state import IA_HAT, IX_HIP, NQ
 from ..model.terrain import ground_height_at
 
 #: Extra JointState entry after the six joints: trunk pitch (forward lean positive, rad).
@@ -60,6 +60,7 @@ def _tick_vector_layout() -> tuple[dict[str, slice], np.ndarray, np.ndarray, np.
     ):
         part(name, start + np.arange(14))
     part("hip_x", kernel.R_Q + IX_HIP)
+    part("body_coordinates", kernel.R_Q + np.arange(NQ))  # q of the core (markers)
     segments, at = {}, 0
     for name, cols, _, _ in parts:
         segments[name] = slice(at, at + len(cols))
@@ -124,6 +125,9 @@ class TickState:
     def hip_x_m(self) -> float:
         return float(self.vector[TICK_SEGMENTS["hip_x"].start])
 
+    #: (NQ,) the core's generalized coordinates q (``model.state``; for the stick figure)
+    body_coordinates = _segment("body_coordinates")
+
     @property
     def grf_point_n(self) -> np.ndarray:
         """(4, 2): heel L, ball L, heel R, ball R; (x forward, y up), N."""
@@ -172,35 +176,50 @@ class TickState:
 
 
 class EventTracker:
-    """Per-tick gait-event flags and stride figures from ``Simulation.events``."""
+    """Per-tick gait-event flags and stride figures from the simulation's ``GaitEvents``.
+
+    Only events up to the tick's time count, so the tracker also follows a simulation that
+    has already run ahead of the published ticks (``core_pipeline``).
+    """
 
     _NO_EVENT = np.zeros(2, dtype=bool)
+    _NO_EVENT.flags.writeable = False
 
     def __init__(self) -> None:
         self.reset()
 
     def reset(self) -> None:
-        self._seen = (0, 0, 0, 0)
+        self._seen = [0, 0, 0, 0]  # heel strikes L, R, toe-offs L, R counted so far
         self._figures = (
             np.full(2, math.nan), np.full(2, math.nan), np.zeros(2, dtype=np.uint32)
         )
 
-    def update(self, sim: Simulation) -> tuple[np.ndarray, ...]:
-        """(heel_strike, toe_off, last_heel_strike_s, last_stride_s, stride_count) now.
+    def update(self, gait_events: Any, time_s: float) -> tuple[np.ndarray, ...]:
+        """(heel_strike, toe_off, last_heel_strike_s, last_stride_s, stride_count) at ``time_s``.
 
+        ``gait_events``: ``Simulation.events`` (append-only lists of event times per leg).
         The arrays are shared between ticks without events: treat them as read-only.
         """
-        hs, to = sim.events.heel_strike_s, sim.events.toe_off_s
-        seen = (len(hs[0]), len(hs[1]), len(to[0]), len(to[1]))
-        if seen == self._seen:
+        lists = (*gait_events.heel_strike_s, *gait_events.toe_off_s)
+        seen = self._seen
+        new = [False] * 4
+        horizon = time_s + 1e-9
+        for i, times in enumerate(lists):
+            n = seen[i]
+            while n < len(times) and times[n] <= horizon:
+                n += 1
+            if n != seen[i]:
+                new[i] = True
+                seen[i] = n
+        if not any(new):
             return (self._NO_EVENT, self._NO_EVENT, *self._figures)
-        old, self._seen = self._seen, seen
-        heel = np.array([seen[0] > old[0], seen[1] > old[1]])
-        toe = np.array([seen[2] > old[2], seen[3] > old[3]])
+        heel = np.array(new[:2])
+        toe = np.array(new[2:])
+        strikes = [lists[leg][: seen[leg]] for leg in range(2)]
         self._figures = (
-            np.array([h[-1] if h else math.nan for h in hs]),
-            np.array([h[-1] - h[-2] if len(h) > 1 else math.nan for h in hs]),
-            np.array([len(h) for h in hs], dtype=np.uint32),
+            np.array([h[-1] if h else math.nan for h in strikes]),
+            np.array([h[-1] - h[-2] if len(h) > 1 else math.nan for h in strikes]),
+            np.array([len(h) for h in strikes], dtype=np.uint32),
         )
         return (heel, toe, *self._figures)
 
@@ -210,7 +229,14 @@ def tick_state(sim: Simulation, events: EventTracker) -> TickState:
 
     Call once per tick, after ``advance`` (and once after creation or ``reset``).
     """
-    return TickState(round(sim.time_s * 1e9), tick_vector(sim.state_row), events.update(sim))
+    return TickState(round(sim.time_s * 1e9), tick_vector(sim.state_row), events.update(sim.events, sim.time_s))
+
+
+def row_tick_state(row: np.ndarray, gait_events: Any, events: EventTracker) -> TickState:
+    """State of a row recorded at a tick (``Simulation.advance_rows``), as :func:`tick_state`
+    would give it at that tick; ``gait_events`` may hold later events (they are not counted)."""
+    time_s = float(row[kernel.R_TIME])
+    return TickState(round(time_s * 1e9), tick_vector(row), events.update(gait_events, time_s))
 
 
 class StrideSpeed:

@@ -36,13 +36,16 @@ Recording (``record`` = a bag directory, :mod:`.walker_bag`): the walker writes 
 publishes (not ``/clock``) and every ``assist_torque`` message it receives into a rosbag2
 bag, the one the recorder node would write, and closes it at exit.
 
-Loop (single thread, no locks): at each tick k the walker publishes the state at t_k;
-in lockstep it then spins the executor until every ``lockstep_sources`` source has
-answered with ``header.stamp`` = t_k, or ``lockstep_timeout`` (wall) expires (a miss);
-then it advances one period with the sum of the active sources' torques. With
-``real_time_factor`` r > 0 each tick is published at wall time t_k / r after the start
-(spinning the executor while waiting); with r = 0 it runs as fast as it can and spins
-the executor about every 5 ms of wall time (all callbacks ready). At a fall ``on_fall`` decides:
+Loop (one thread runs the node; callbacks run inside it, no locks): at each tick k the
+walker publishes the state at t_k; in lockstep it then spins the executor until every
+``lockstep_sources`` source has answered with ``header.stamp`` = t_k, or
+``lockstep_timeout`` (wall) expires (a miss); then it advances one period with the sum of
+the active sources' torques. With ``real_time_factor`` r > 0 each tick is published at wall
+time t_k / r after the start (spinning the executor while waiting). With r = 0 (and no
+lockstep) it runs as fast as it can, spins the executor about every 5 ms of wall time (all
+callbacks ready), and the core runs on a second thread a block of ticks ahead of the
+publishing (:mod:`.core_pipeline`: same states; the assistance is read per block of
+``BLOCK_TICKS`` ms instead of per tick). At a fall ``on_fall`` decides:
 ``stop`` (publish the final state and status, exit with code 0), ``reset`` (start
 again) or ``hold`` (keep the fallen state, wait for the ``reset`` service).
 ``duration`` > 0 ends the node once simulation time reaches it (exit code 0).
@@ -77,21 +80,21 @@ from visualization_msgs.msg import MarkerArray
 from geyer_msgs.msg import AssistTorque, GaitPhase, MuscleStates, WalkerStatus
 
 from ..model.sensors import JOINT_NAMES, MUSCLE_NAMES
+from ..model.simulation import body_points_of
 from ..recording import COMPRESSIONS
 from . import common as c
 from .assist_mixer import AssistMixer
 from .cdr_template import CdrTemplate
+from .core_pipeline import CoreTicks
 from .markers_cdr import MarkerArrayCdr
 from .tick_state import (
     TICK_SEGMENTS,
     TRUNK_JOINT_NAME,
-    EventTracker,
     StrideSpeed,
     TickState,
     ground_line,
     marker_geometry,
     terrain_of,
-    tick_state,
 )
 from .walker_bag import WalkerBag
 
@@ -204,7 +207,8 @@ class LoopStats:
         return {f"{name}_p50_us": round(float(np.percentile(v, 50)), 1),
                 f"{name}_p99_us": round(float(np.percentile(v, 99)), 1)}
 
-    def summary(self) -> dict[str, Any]:
+    def summary(self, ticks: CoreTicks | None = None) -> dict[str, Any]:
+        """The figures of ``walker-stats``; ``ticks`` adds the core's own time per tick."""
         wall = time.perf_counter() - self.wall0
         cpu = time.process_time() - self.cpu0
         n = max(self.ticks, 1)
@@ -216,7 +220,11 @@ class LoopStats:
             "cpu_time_s": round(cpu, 3),
             "real_time_factor": round(self.sim_s / wall, 3) if wall > 0 else None,
             "cpu_share": round(cpu / wall, 3) if wall > 0 else None,
+            # the loop's time getting the next state: the core's, or waiting for its worker
             "advance_us_per_tick": round(self.advance_s / n * 1e6, 1),
+            # the core's own time (on the worker thread when pipelined)
+            "core_us_per_tick": None if ticks is None else round(ticks.core_s / n * 1e6, 1),
+            "pipelined_blocks": None if ticks is None else ticks.blocks,
             "publish_us_per_tick": round(self.publish_s / n * 1e6, 1),
             "lockstep_wait_us_per_tick": round(self.lockstep_wait_s / n * 1e6, 1),
             "lateness_p50_us": None if late is None else round(float(np.percentile(late, 50)) * 1e6, 1),
@@ -240,7 +248,7 @@ class WalkerNode(Node):
         self.markers_every = max(1, round(self.cfg.publish_rate_hz / self.cfg.markers_rate_hz))
         self.status_every = max(1, round(self.cfg.publish_rate_hz / self.cfg.status_rate_hz))
         self.mixer = AssistMixer(self.cfg.assist_limits_nm, self.cfg.assist_timeout_s)
-        self.events = EventTracker()
+        self.ticks = CoreTicks(self.sim)  # the states tick by tick (pipelined when free-running)
         self.stride = StrideSpeed()
         self.stats = LoopStats()
         self.lockstep_misses = 0
@@ -522,9 +530,10 @@ class WalkerNode(Node):
         msg.sim_time = s.time_s
         msg.real_time_factor = 0.0 if self.paused else float(self._rtf_recent)
         msg.paused = self.paused
-        msg.fallen = bool(self.sim.fallen)
-        msg.fall_cause = self.sim.fall_cause
-        msg.fall_time = float(self.sim.fall_time_s)
+        fallen = self.ticks.fallen  # the core may have computed ahead of ``s``
+        msg.fallen = fallen
+        msg.fall_cause = self.sim.fall_cause if fallen else ""
+        msg.fall_time = float(self.sim.fall_time_s) if fallen else math.nan
         msg.distance = float(self.stride.distance(s.hip_x_m))
         msg.speed = float(self.stride.speed(s.time_s, s.hip_x_m))
         counters = self.mixer.counters
@@ -539,7 +548,8 @@ class WalkerNode(Node):
             self.bag.write(self._bag_status, s.time_ns, data)
 
     def publish_markers(self, s: TickState) -> None:
-        geometry = marker_geometry(self.sim.body_points(), s.grf_point_n, self._terrain)
+        points = body_points_of(s.body_coordinates, self.sim.constants)
+        geometry = marker_geometry(points, s.grf_point_n, self._terrain)
         data = self.cdr_markers.serialize(s.time_ns, geometry)
         self.pub_markers.publish(data)
         if self.bag is not None:
@@ -592,20 +602,23 @@ class WalkerNode(Node):
                 self._spin(0.0)  # also when real-time pacing cannot keep up
             if self.reset_requested or stop.requested:
                 continue
-            torque = self.mixer.total(state.time_s)
             t2 = time.perf_counter()
-            self.sim.advance(self.period_s, torque)
+            following = self.ticks.next(self.rtf == 0 and not self.cfg.lockstep, self._assist_now)
             self.stats.advance_s += time.perf_counter() - t2
-            self.stats.ticks += 1
-            self.stats.sim_s += self.period_s
-            k += 1
-            if self.sim.fallen:
+            if following is None:
                 state = self._on_fall()
                 if state is None:
                     return "fall"
                 k = 0
                 continue
-            state = tick_state(self.sim, self.events)
+            state = following
+            self.stats.ticks += 1
+            self.stats.sim_s += self.period_s
+            k += 1
+
+    def _assist_now(self) -> np.ndarray:
+        """The summed assistance to hold from now (the time of the last published tick)."""
+        return self.mixer.total(self._now_s)
 
     def _spin(self, timeout_s: float) -> None:
         """Run every callback that is ready or arrives within ``timeout_s`` (wall).
@@ -622,13 +635,12 @@ class WalkerNode(Node):
 
     def _restart(self) -> TickState:
         """(Re)start from the initial state at t = 0."""
+        self.ticks.settle()
         if self.reset_requested or self.sim.time_s > 0 or self.sim.fallen:
-            self.sim.reset()
             self.get_logger().info("walker reset to t = 0")
         self.reset_requested = False
-        self.events.reset()
+        state = self.ticks.restart()
         self.mixer.clear()
-        state = tick_state(self.sim, self.events)
         self.stride.reset(state.time_s, state.hip_x_m)
         self._status_prev = (0.0, time.perf_counter())
         self._anchor = None
@@ -711,7 +723,7 @@ class WalkerNode(Node):
         self._now_s = state.time_s
         end = time.perf_counter() + 1.0 / self.cfg.status_rate_hz
         while time.perf_counter() < end and not (self._stop.requested or self.reset_requested):
-            if not self.paused and not self.sim.fallen:
+            if not self.paused and not self.ticks.fallen:
                 break
             self._spin(min(SPIN_SLICE_S, max(0.0, end - time.perf_counter())))
         self.publish_status(state)
@@ -719,7 +731,7 @@ class WalkerNode(Node):
 
     def _on_fall(self) -> TickState | None:
         """Publish the fallen state, then stop (None), reset, or hold until a reset."""
-        state = tick_state(self.sim, self.events)
+        state = self.ticks.state()
         self.publish_state(state)
         self.publish_status(state)
         self.get_logger().warning(
@@ -760,7 +772,8 @@ def run_walker(argv: list[str] | None = None) -> int:
         reason = "signal"
     finally:
         if node is not None:
-            stats = node.stats.summary()
+            node.ticks.close()  # the core's worker thread, if it ran
+            stats = node.stats.summary(node.ticks)
             stats.update(
                 reason=reason, lockstep_misses=node.lockstep_misses,
                 assist_accepted=node.mixer.counters.accepted,
