@@ -10,6 +10,9 @@
   has all of them; topic types, schemas and offered QoS are equal (for ``assist_torque``
   the distinct profiles: each writer lists the publishers it saw when it registered it).
   That is the contract: one analysis path, whichever recorder wrote the bag.
+* ``test_free_running_walker_records_every_tick_of_the_headless_walk``: free-running, the
+  core runs a block of ticks ahead on a worker thread; every tick is still recorded, and
+  the states equal the headless core's bit for bit.
 * ``test_sigkill_of_the_walker_loses_at_most_the_last_second``: the walker is killed;
   what it recorded reads back from t = 0 without a gap up to at most 1 s before the kill,
   and ``recover`` closes the bag.
@@ -128,6 +131,88 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
             assert _distinct(qos) == _distinct(recorders[topic][2]), topic
         else:
             assert qos == recorders[topic][2], topic
+
+
+def test_free_running_walker_records_every_tick_of_the_headless_walk(ros_procs, tmp_path: Path) -> None:
+    """Free-running, the walker's core runs a block ahead on a worker thread
+    (``nodes/core_pipeline.py``): still every tick from t = 0 is published and recorded, the
+    stride figures follow the heel strikes, and with no assistance the joint states, the
+    gait phase and the muscle forces are the headless core's, bit for bit."""
+    import numpy as np
+    from geyer_sim.model.parameters import load_parameters
+    from geyer_sim.model.simulation import Simulation
+    from geyer_sim.nodes.core_pipeline import BLOCK_TICKS
+    from geyer_sim.nodes.tick_state import EventTracker, tick_state
+
+    duration_s = 4.0
+    bag = tmp_path / "free"
+    walker = ros_procs.spawn(walker_args(real_time_factor=0.0, duration=duration_s, record=str(bag)))
+    assert walker.wait(timeout=120) == 0, ros_procs.output(walker)
+    stats = stats_line(ros_procs.output(walker), "walker-stats")
+    assert stats["reason"] == "duration" and stats["pipelined_blocks"] >= duration_s * 1e3 / BLOCK_TICKS - 1, stats
+    messages = list(read_messages(bag, decode=True))
+    assert assert_gapless_from_zero(stamps_by_topic(messages)) == round(duration_s * 1e9)
+
+    sim = Simulation(load_parameters(), record_period_s=1e-3, keep_history=False)
+    events = EventTracker()
+    expected = [tick_state(sim, events)]
+    for _ in range(round(duration_s * 1e3)):
+        sim.advance(1e-3)
+        expected.append(tick_state(sim, events))
+    by_topic: dict[str, list] = {}
+    for m in messages:
+        by_topic.setdefault(m.topic, []).append(m.message)
+    joints, gait, muscles = (by_topic[f"/walker/{t}"] for t in ("joint_states", "gait_phase", "muscles"))
+    assert len(joints) == len(gait) == len(muscles) == len(expected)
+    strikes = 0
+    for s, js, gp, mu in zip(expected, joints, gait, muscles, strict=True):
+        assert js.header.stamp.sec * 1_000_000_000 + js.header.stamp.nanosec == s.time_ns
+        assert np.array_equal(js.position, s.position_rad), s.time_s
+        assert np.array_equal(mu.force, s.muscle_force_n), s.time_s
+        assert list(gp.heel_strike) == list(s.heel_strike) and list(gp.stride_count) == list(s.stride_count)
+        strikes += int(s.heel_strike.sum())
+    assert strikes >= 4, "the walk has heel strikes to compare"
+    statuses = by_topic["/walker/status"]
+    assert not any(st.fallen for st in statuses) and statuses[-1].sim_time == duration_s
+
+
+def test_free_running_walker_applies_assistance(ros_procs, tmp_path: Path) -> None:
+    """Pipelined, the assistance is read once per block: a constant left-hip torque from
+    another node is still accepted, recorded and moves the left hip away from the
+    unassisted walk (whose states are the headless ones, test above)."""
+    from geyer_sim.model.parameters import load_parameters
+    from geyer_sim.model.simulation import Simulation
+    from geyer_sim.nodes.tick_state import EventTracker, tick_state
+    from walker_helpers import Probe
+
+    duration_s = 1.5  # 15 N·m held on one hip topples the walker after ≈ 2.4 s
+    bag = tmp_path / "assisted"
+    probe = Probe()
+    try:
+        walker = ros_procs.spawn(walker_args(real_time_factor=0.0, duration=duration_s, record=str(bag),
+                                             wait_for_subscribers=1))
+        deadline = time.monotonic() + 120.0
+        while walker.poll() is None and time.monotonic() < deadline:
+            probe.send("const", ["left_hip"], [15.0])
+            time.sleep(0.001)  # ≈ 1 kHz wall: ≈ 10 ms of simulation apart, well within assist_timeout
+        assert walker.wait(timeout=10) == 0, ros_procs.output(walker)
+    finally:
+        probe.close()
+    stats = stats_line(ros_procs.output(walker), "walker-stats")
+    assert stats["reason"] == "duration" and stats["assist_accepted"] > 50 and stats["pipelined_blocks"] > 0, stats
+    hip = {}
+    for m in read_messages(bag, topics=["/walker/joint_states"], decode=True):
+        st = m.message.header.stamp
+        hip[st.sec * 1_000_000_000 + st.nanosec] = m.message.position[0]
+    assert len(hip) == round(duration_s * 1e3) + 1
+    sim = Simulation(load_parameters(), record_period_s=1e-3, keep_history=False)
+    events = EventTracker()
+    moved = 0.0
+    for _ in range(round(duration_s * 1e3)):
+        sim.advance(1e-3)
+        s = tick_state(sim, events)
+        moved = max(moved, abs(hip[s.time_ns] - s.position_rad[0]))
+    assert moved > 0.02, f"left hip within {moved:.4f} rad of the unassisted walk"
 
 
 def test_sigkill_of_the_walker_loses_at_most_the_last_second(ros_procs, tmp_path: Path) -> None:
