@@ -33,7 +33,13 @@ import numpy as np
 
 from ..model import kernel
 from ..model.simulation import Simulation
-from .tick_state import EventTracker, TickState, row_tick_state, tick_state
+from .tick_state import (
+    EventTracker,
+    TickState,
+    row_tick_state,
+    tick_state,
+    tick_vectors,
+)
 
 #: ticks per block in pipelined mode: the handoff (≈ 60 µs) is paid once per block; the
 #: assistance is held over a block (20 ms of simulation at 1 kHz). Measured (10 s free runs,
@@ -61,6 +67,7 @@ class CoreTicks:
         self._buffers = [np.empty((block_ticks, kernel.N_COLUMNS)) for _ in range(2)]
         self._next_buffer = 0
         self._block: np.ndarray = self._buffers[0][:0]  # rows being given out
+        self._vectors: np.ndarray = tick_vectors(self._block)  # their tick vectors
         self._index = 0
         self._in_flight = 0  # blocks requested and not yet collected
         self._requests: queue.SimpleQueue = queue.SimpleQueue()
@@ -79,7 +86,7 @@ class CoreTicks:
     def restart(self) -> TickState:
         """Discard what was computed ahead, reset the simulation to t = 0, and give its state."""
         self.settle()
-        self._block, self._index = self._block[:0], 0
+        self._set_block(self._block[:0])
         if self.sim.time_s > 0 or self.sim.fallen:
             self.sim.reset()
         self.events.reset()
@@ -114,9 +121,9 @@ class CoreTicks:
                     self.fallen = True
                     return None
                 return self.state()
-        row = self._block[self._index]
+        i = self._index
         self._index += 1
-        return row_tick_state(row, self.sim.events, self.events)
+        return row_tick_state(self._block[i], self.sim.events, self.events, self._vectors[i])
 
     # ---- the worker --------------------------------------------------------------------
     def _request(self, torque_nm: np.ndarray) -> None:
@@ -137,7 +144,11 @@ class CoreTicks:
         if isinstance(result, BaseException):
             raise result
         buffer, n_rows = result
-        self._block, self._index = buffer[:n_rows], 0
+        self._set_block(buffer[:n_rows])
+
+    def _set_block(self, rows: np.ndarray) -> None:
+        self._block, self._index = rows, 0
+        self._vectors = tick_vectors(rows)  # one NumPy pass for the block (views are handed out)
 
     def _work(self) -> None:
         while True:
@@ -166,7 +177,7 @@ class CoreTicks:
             left = self._block[self._index:]
             self._collect()
             if len(left):  # keep the rows not yet given out, then the new ones
-                self._block, self._index = np.concatenate([left, self._block]), 0
+                self._set_block(np.concatenate([left, self._block]))
 
     def close(self) -> None:
         """Stop the worker thread (the blocks in flight are finished first and dropped; an
@@ -174,7 +185,7 @@ class CoreTicks:
         while self._in_flight:
             self._results.get()
             self._in_flight -= 1
-        self._block, self._index = self._block[:0], 0
+        self._set_block(self._block[:0])
         if self._worker is not None:
             self._requests.put(None)
             self._worker.join(timeout=5.0)

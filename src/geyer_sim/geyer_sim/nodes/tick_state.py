@@ -85,6 +85,16 @@ def tick_vector(row: np.ndarray) -> np.ndarray:
     return v
 
 
+def tick_vectors(rows: np.ndarray) -> np.ndarray:
+    """:func:`tick_vector` of each row of a block (n, N_COLUMNS), in as many NumPy calls as
+    for one row: 0.5 µs per row for 20 rows instead of 2.5 µs (``core_pipeline``)."""
+    v = rows[:, _TICK_SRC]
+    v *= _TICK_SCALE
+    v += _TICK_OFFSET
+    v[:, _GRF_FOOT] += rows[:, _GRF_BALL_COLS]
+    return v
+
+
 def _segment(name: str) -> property:
     part = TICK_SEGMENTS[name]
     return property(lambda self: self.vector[part], doc=f"``{name}`` segment of the tick vector")
@@ -200,8 +210,11 @@ class EventTracker:
         ``gait_events``: ``Simulation.events`` (append-only lists of event times per leg).
         The arrays are shared between ticks without events: treat them as read-only.
         """
-        lists = (*gait_events.heel_strike_s, *gait_events.toe_off_s)
+        hs, to = gait_events.heel_strike_s, gait_events.toe_off_s
         seen = self._seen
+        if len(hs[0]) == seen[0] and len(hs[1]) == seen[1] and len(to[0]) == seen[2] and len(to[1]) == seen[3]:
+            return (self._NO_EVENT, self._NO_EVENT, *self._figures)  # nothing new at all: most ticks
+        lists = (*hs, *to)
         new = [False] * 4
         horizon = time_s + 1e-9
         for i, times in enumerate(lists):
@@ -232,11 +245,15 @@ def tick_state(sim: Simulation, events: EventTracker) -> TickState:
     return TickState(round(sim.time_s * 1e9), tick_vector(sim.state_row), events.update(sim.events, sim.time_s))
 
 
-def row_tick_state(row: np.ndarray, gait_events: Any, events: EventTracker) -> TickState:
+def row_tick_state(
+    row: np.ndarray, gait_events: Any, events: EventTracker, vector: np.ndarray | None = None
+) -> TickState:
     """State of a row recorded at a tick (``Simulation.advance_rows``), as :func:`tick_state`
-    would give it at that tick; ``gait_events`` may hold later events (they are not counted)."""
+    would give it at that tick; ``gait_events`` may hold later events (they are not counted).
+    ``vector``: the row's :func:`tick_vector`, if already computed."""
     time_s = float(row[kernel.R_TIME])
-    return TickState(round(time_s * 1e9), tick_vector(row), events.update(gait_events, time_s))
+    return TickState(round(time_s * 1e9), tick_vector(row) if vector is None else vector,
+                     events.update(gait_events, time_s))
 
 
 class StrideSpeed:
