@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/bench_ros.py [--duration 5] [--repeat 3] [--dt 0]
 
 1. free-running (real_time_factor 0), 1 kHz state publishing, no subscriber: RTF (target >= 10x);
+   and for comparison the same on one thread (real_time_factor 1000, never reached: serial);
 2. lockstep with an echo controller (another process answering every joint_states with
    zero torque and the same stamp): RTF (target >= 2x) and the state -> torque round trip
    (wait from the end of the tick's publications to the answer) median / p99
@@ -11,7 +12,9 @@
    core) and tick lateness p99.
 The walker's own accounting (``walker-stats``) splits each tick into the core's
 ``advance`` and the node's publishing, so the publishing overhead per tick is shown
-separately from the core's speed. ``--dt`` overrides integration.dt_s (0 = parameter file).
+separately from the core's speed. Free-running, the core runs a block of ticks ahead on
+a second thread (``geyer_sim.nodes.core_pipeline``): then the core's own time per tick
+and the loop's wait for it are printed. ``--dt`` overrides integration.dt_s (0 = parameter file).
 """
 
 from __future__ import annotations
@@ -121,19 +124,25 @@ def main() -> int:
                 echo.kill()
                 echo.wait()
 
-    runs: dict[str, list[dict]] = {"free": [], "lock": [], "rt": []}
+    runs: dict[str, list[dict]] = {"free": [], "serial": [], "lock": [], "rt": []}
     for _ in range(max(1, opts.repeat)):  # interleaved, so a slow spell of the machine hits all
         runs["free"].append(run_walker(env, {**base, "real_time_factor": 0.0}, timeout))
+        # the same on one thread: paced at 1000x, which it cannot reach (the serial loop)
+        runs["serial"].append(run_walker(env, {**base, "real_time_factor": 1000.0}, timeout))
         runs["lock"].append(lockstep_run())
         runs["rt"].append(run_walker(env, {**base, "real_time_factor": 1.0}, timeout))
     free = median_run(runs["free"], "real_time_factor")
+    serial = median_run(runs["serial"], "real_time_factor")
     lock = median_run(runs["lock"], "real_time_factor")
     rt = median_run(runs["rt"], "cpu_share")
 
     def per_tick(s: dict) -> str:
+        if s.get("pipelined_blocks"):  # the core ran on its own thread (nodes/core_pipeline.py)
+            return (f"core {s['core_us_per_tick']:.0f} us per 1 ms tick on its own thread; the node "
+                    f"waits {s['advance_us_per_tick']:.0f} us for it + publishes {s['publish_us_per_tick']:.0f} us "
+                    f"per tick; cpu {s['cpu_share']:.2f} cores")
         return (f"advance {s['advance_us_per_tick']:.0f} us + publish {s['publish_us_per_tick']:.0f} us "
-                f"per 1 ms tick; RTF if the core were free: "
-                f"{1e3 / max(s['publish_us_per_tick'], 1e-3):.1f}x")
+                f"per 1 ms tick")
 
     def spread(name: str, key: str, scale: float = 1.0, unit: str = "") -> str:
         values = sorted(scale * r[key] for r in runs[name])
@@ -144,6 +153,9 @@ def main() -> int:
     print(f"free-running RTF (1 kHz publishing): {free['real_time_factor']:.2f}x  "
           f"[{ratio(free['real_time_factor'], TARGETS['free_rtf'], True)}]  {per_tick(free)}  "
           f"{spread('free', 'real_time_factor', unit='x')}")
+    print(f"  the same on one thread (serial):   {serial['real_time_factor']:.2f}x  {per_tick(serial)}  "
+          f"{spread('serial', 'real_time_factor', unit='x')}; pipelining gains "
+          f"{free['real_time_factor'] / serial['real_time_factor']:.2f}x")
     print(f"lockstep RTF (echo controller):      {lock['real_time_factor']:.2f}x  "
           f"[{ratio(lock['real_time_factor'], TARGETS['lockstep_rtf'], True)}]  misses {lock['lockstep_misses']}  "
           f"{spread('lock', 'real_time_factor', unit='x')}")
