@@ -167,12 +167,8 @@ class CoreTicks:
                 self._results.put((buffer, n_rows))
 
     def settle(self) -> None:
-        """Wait for the blocks in flight; their rows are given out before anything new.
-
-        With two in flight (only between the two requests of :meth:`next`), the second
-        cannot be reached before the first is used up: it is collected and kept as the
-        current block only when the first is empty.
-        """
+        """Wait for the block in flight (if any): afterwards nothing runs on ``sim``. Its rows
+        are kept after the current block's remaining ones and given out first by :meth:`next`."""
         while self._in_flight:
             left = self._block[self._index:]
             self._collect()

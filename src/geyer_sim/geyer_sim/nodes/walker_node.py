@@ -779,7 +779,7 @@ def run_walker(argv: list[str] | None = None) -> int:
                 assist_accepted=node.mixer.counters.accepted,
                 assist_rejected=node.mixer.counters.rejected,
                 assist_clipped=node.mixer.counters.clipped,
-                fallen=bool(node.sim.fallen), fall_cause=node.sim.fall_cause,
+                fallen=node.ticks.fallen, fall_cause=node.sim.fall_cause if node.ticks.fallen else "",
             )
             if node.bag is not None:
                 stats.update(bag=node.bag.path, recorded=node.bag.close(),
