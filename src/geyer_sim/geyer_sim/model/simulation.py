@@ -232,26 +232,12 @@ class Simulation:
         """
         if self.fallen:
             return np.empty((0, kernel.N_COLUMNS))
-        C = self.constants
-        n_steps = max(0, round(duration_s / C.dt))
-        if assist_torque_nm is None:
-            self._assist_phi[:] = 0.0
-        else:
-            self._assist_phi[:] = clinical_to_phi_torque(assist_torque_nm)
+        n_steps = max(0, round(duration_s / self.constants.dt))
         rows = (np.empty((n_steps // self.record_every + 1, kernel.N_COLUMNS)) if self.keep_history
                 else _NO_ROWS)
-        t0 = time.perf_counter()
-        advance = context.advance_adaptive if self._adaptive else context.advance_fixed
-        _, n_rows, cause = advance(self._context, n_steps, rows)
-        self._wall_s += time.perf_counter() - t0
-        rows = rows[:n_rows]
-        if n_rows:
+        rows = rows[: self._integrate(n_steps, assist_torque_nm, rows)]
+        if len(rows):
             self._chunks.append(rows)
-        self._track_events(rows)
-        if cause != kernel.FALL_NONE:
-            self.fallen = True
-            self.fall_cause = kernel.FALL_CAUSES[cause]
-            self.fall_time_s = self.time_s
         return rows
 
     def advance_rows(self, rows_out: np.ndarray, assist_torque_nm: np.ndarray | None = None) -> int:
@@ -269,19 +255,24 @@ class Simulation:
         if rows_out.ndim != 2 or rows_out.shape[1] != kernel.N_COLUMNS or not rows_out.flags.c_contiguous:
             raise ValueError(f"rows_out: expected a C-contiguous (n, {kernel.N_COLUMNS}) array, "
                              f"got shape {rows_out.shape}")
+        n_rows = self._integrate(len(rows_out) * self.record_every, assist_torque_nm, rows_out)
+        if n_rows and self.keep_history:
+            self._chunks.append(rows_out[:n_rows].copy())  # the caller reuses its buffer
+        return n_rows
+
+    def _integrate(self, n_steps: int, assist_torque_nm: np.ndarray | None, rows: np.ndarray) -> int:
+        """The compiled loop over ``n_steps`` steps of C.dt (the adaptive loop's neural ticks
+        are steps of C.dt too), recording into ``rows``; then gait events and the fall.
+        Returns the rows written."""
         if assist_torque_nm is None:
             self._assist_phi[:] = 0.0
         else:
             self._assist_phi[:] = clinical_to_phi_torque(assist_torque_nm)
         t0 = time.perf_counter()
         advance = context.advance_adaptive if self._adaptive else context.advance_fixed
-        # the adaptive loop counts neural ticks, the fixed one steps: both are steps of C.dt
-        _, n_rows, cause = advance(self._context, len(rows_out) * self.record_every, rows_out)
+        _, n_rows, cause = advance(self._context, n_steps, rows)
         self._wall_s += time.perf_counter() - t0
-        rows = rows_out[:n_rows]
-        if n_rows and self.keep_history:
-            self._chunks.append(rows.copy())
-        self._track_events(rows)
+        self._track_events(rows[:n_rows])
         if cause != kernel.FALL_NONE:
             self.fallen = True
             self.fall_cause = kernel.FALL_CAUSES[cause]
