@@ -62,7 +62,6 @@ class CoreTicks:
             raise ValueError(f"block_ticks: must be >= 1, got {block_ticks}")
         self.sim = sim
         self.events = EventTracker()
-        self.block_ticks = block_ticks
         self._period_s = sim.record_every * sim.constants.dt  # one tick
         self._buffers = [np.empty((block_ticks, kernel.N_COLUMNS)) for _ in range(2)]
         self._next_buffer = 0
@@ -74,7 +73,6 @@ class CoreTicks:
         self._results: queue.SimpleQueue = queue.SimpleQueue()
         self._worker: threading.Thread | None = None
         self.fallen = False  # the fallen state has been reached (not only computed)
-        self.wait_s = 0.0  # caller's time blocked on the worker
         self.core_s = 0.0  # time in Simulation.advance(_rows), on either thread
         self.blocks = 0  # blocks computed by the worker
 
@@ -109,21 +107,23 @@ class CoreTicks:
             elif self._in_flight:
                 self._collect()  # was pipelined: give out what was computed first
             if self._index >= len(self._block):  # nothing computed ahead
-                if self.sim.fallen:
-                    self.settle()
-                    self.fallen = True
-                    return None
-                torque_nm = assist_torque_nm()
-                t0 = time.perf_counter()
-                self.sim.advance(self._period_s, torque_nm)
-                self.core_s += time.perf_counter() - t0
-                if self.sim.fallen:
-                    self.fallen = True
-                    return None
-                return self.state()
+                return self._advance_here(assist_torque_nm)
         i = self._index
         self._index += 1
         return row_tick_state(self._block[i], self.sim.events, self.events, self._vectors[i])
+
+    def _advance_here(self, assist_torque_nm: Callable[[], np.ndarray]) -> TickState | None:
+        """One period on the caller's thread (nothing is in flight but 0-row blocks)."""
+        if not self.sim.fallen:
+            torque_nm = assist_torque_nm()
+            t0 = time.perf_counter()
+            self.sim.advance(self._period_s, torque_nm)
+            self.core_s += time.perf_counter() - t0
+            if not self.sim.fallen:
+                return self.state()
+        self.settle()  # a block requested after the fall (it computed nothing)
+        self.fallen = True
+        return None
 
     # ---- the worker --------------------------------------------------------------------
     def _request(self, torque_nm: np.ndarray) -> None:
@@ -137,9 +137,7 @@ class CoreTicks:
 
     def _collect(self) -> None:
         """Wait for the oldest requested block and make it the current one."""
-        t0 = time.perf_counter()
         result = self._results.get()
-        self.wait_s += time.perf_counter() - t0
         self._in_flight -= 1
         if isinstance(result, BaseException):
             raise result

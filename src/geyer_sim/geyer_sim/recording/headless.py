@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -88,33 +88,18 @@ def stamp_of_ns(time_ns: int) -> dict[str, int]:
     return {"sec": sec, "nanosec": nanosec}
 
 
-@dataclass
-class _EventsSoFar:
-    heel_strike_s: tuple[list[float], list[float]] = field(default_factory=lambda: ([], []))
-    toe_off_s: tuple[list[float], list[float]] = field(default_factory=lambda: ([], []))
-
-
 class _RowReplay:
-    """Stand-in for ``Simulation`` in ``tick_state``: one recorded row and the events up to it."""
+    """Stand-in for ``Simulation`` in ``tick_state``: one recorded row and the run's events
+    (``EventTracker`` counts only those up to the row's time)."""
 
     def __init__(self, events: Any) -> None:
-        self._all = (events.heel_strike_s, events.toe_off_s)
-        self._next = [[0, 0], [0, 0]]
-        self.events = _EventsSoFar()
+        self.events = events
         self.state_row = np.zeros(0)
         self.time_s = 0.0
 
     def show(self, row: np.ndarray) -> None:
         self.state_row = row
         self.time_s = float(row[0])  # kernel.R_TIME
-        mine = (self.events.heel_strike_s, self.events.toe_off_s)
-        for kind in range(2):
-            for leg in range(2):
-                times, i = self._all[kind][leg], self._next[kind][leg]
-                while i < len(times) and times[i] <= self.time_s + 1e-9:
-                    mine[kind][leg].append(times[i])
-                    i += 1
-                self._next[kind][leg] = i
 
 
 def marker_array(
