@@ -33,16 +33,12 @@ from .cli_bags import (
     check_record_target,
     record_run,
 )
+from .cli_common import EXIT_OK, EXIT_USAGE, CliError
 from .cli_compare import add_compare_parser
+from .cli_optimize import add_optimize_parser
 
 PROG = "geyer-sim"
-EXIT_OK = 0
-EXIT_USAGE = 2
 PROGRESS_MIN_DURATION_S = 5.0  # show a progress bar for runs at least this long
-
-
-class CliError(ValueError):
-    """Bad command-line input; printed as one line, exit code 2."""
 
 
 # ---- helpers ---------------------------------------------------------------------------
@@ -79,8 +75,30 @@ def _controller_value(spec: Any, text: str) -> Any:
     return text
 
 
-def _load_controller(name: str, params: dict[str, str]) -> tuple[Any, Any]:
-    """Build controller ``name`` with ``params`` (value texts) and its safety-wrapped hook.
+def read_controller_params_file(path: Path) -> dict[str, Any]:
+    """The ``ros__parameters`` of a ROS parameter file (every node entry, merged)."""
+    import yaml
+
+    if not path.is_file():
+        raise CliError(f"--controller-params: file not found: {path}")
+    try:
+        tree = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise CliError(f"--controller-params: {path} is not valid YAML ({exc})") from None
+    merged: dict[str, Any] = {}
+    entries = tree.values() if isinstance(tree, dict) else ()
+    for entry in entries:
+        if isinstance(entry, dict) and isinstance(entry.get("ros__parameters"), dict):
+            merged.update(entry["ros__parameters"])
+    if not merged:
+        raise CliError(f"--controller-params: {path} has no '<node>: {{ros__parameters: {{...}}}}' entry")
+    return merged
+
+
+def _load_controller(name: str, params: dict[str, str],
+                     typed: dict[str, Any] | None = None) -> tuple[Any, Any]:
+    """Build controller ``name`` with ``typed`` values (e.g. from a parameter file) updated by
+    ``params`` (value texts) and its safety-wrapped hook.
 
     Returns ``(controller, hook)``; ``hook`` is ``assist_controllers.lib.as_assist_hook``
     (a ``SafeAssist``) to pass as ``Simulation.run(assist=hook,
@@ -98,7 +116,8 @@ def _load_controller(name: str, params: dict[str, str]) -> tuple[Any, Any]:
     except TypeError as exc:
         raise CliError(f"--controller: {exc}") from None
     specs = {s.name: s for s in getattr(cls, "param_specs", ())}
-    values = {key: _controller_value(specs.get(key), text) for key, text in params.items()}
+    values = dict(typed or {})
+    values.update({key: _controller_value(specs.get(key), text) for key, text in params.items()})
     controller = cls(values)
     return controller, as_assist_hook(controller)
 
@@ -243,6 +262,9 @@ def add_simulate_parser(subparsers: Any) -> None:
                    help="assistance controller: afo, time_profile or package.module:ClassName")
     p.add_argument("--controller-param", action="append", default=[], metavar="KEY=VALUE",
                    help="controller parameter override (repeatable)")
+    p.add_argument("--controller-params", type=Path, default=None, metavar="FILE.yaml",
+                   help="controller parameters from a ROS parameter file (e.g. an optimisation's "
+                   "best_controller.yaml); --controller-param wins")
     p.add_argument("--summary", type=Path, default=None, metavar="FILE.json",
                    help="write the summary as JSON")
     p.add_argument("--plots", type=Path, default=None, metavar="DIR",
@@ -261,16 +283,18 @@ def _prepare_simulate(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
 
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise CliError(f"--duration: got {args.duration:g}, allowed: a number of seconds > 0")
-    if args.controller_param and args.controller is None:
-        raise CliError("--controller-param needs --controller")
+    if (args.controller_param or args.controller_params) and args.controller is None:
+        raise CliError("--controller-param/--controller-params need --controller")
     try:
         params = load_parameters(args.params, _parameter_overrides(args))
         controller = hook = None
         if args.controller is not None:
+            from_file = (read_controller_params_file(args.controller_params)
+                         if args.controller_params is not None else {})
             controller_params = dict(
                 parse_assignment(t, "--controller-param") for t in args.controller_param
             )
-            controller, hook = _load_controller(args.controller, controller_params)
+            controller, hook = _load_controller(args.controller, controller_params, from_file)
         sim = Simulation(params)
     except CliError:
         raise
@@ -360,7 +384,7 @@ def cmd_launch(args: argparse.Namespace) -> int:
 # ---- entry point -----------------------------------------------------------------------
 SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (
     add_simulate_parser, add_compare_parser, add_analyze_parser, add_animate_parser,
-    add_launch_parser,
+    add_launch_parser, add_optimize_parser,
 )
 
 

@@ -54,6 +54,9 @@ def add_compare_parser(subparsers: Any) -> None:
                    help="assistance controller: afo, time_profile or package.module:ClassName")
     p.add_argument("--controller-param", action="append", default=[], metavar="KEY=VALUE",
                    help="controller parameter override (repeatable)")
+    p.add_argument("--controller-params", type=Path, default=None, metavar="FILE.yaml",
+                   help="controller parameters from a ROS parameter file (e.g. an optimisation's "
+                   "best_controller.yaml); --controller-param wins")
     p.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, metavar="S",
                    help=f"simulated time of each walk, s (default {DEFAULT_DURATION_S:g})")
     p.add_argument("--window-start", type=float, default=STEADY_START_S, metavar="S",

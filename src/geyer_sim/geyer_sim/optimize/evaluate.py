@@ -1,0 +1,85 @@
+"""One candidate, evaluated: a pure function of (SPEC, parameter values) that any worker runs.
+
+    outcome = evaluate_candidate(spec, {"reflexes.gain_sol": 1.3, ...})
+
+Builds the walk exactly as ``geyer-sim simulate`` does (parameters = the walk's file and
+``set`` plus the candidate's model values; the controller with its fixed parameters plus
+the candidate's, wrapped in ``SafeAssist`` and run at its control period), walks
+``duration_s`` (stopping at a fall) and returns the objective's terms. The result is a
+small dict, so shipping it back from a Dask worker costs nothing. An exception propagates:
+the evaluator retries once, then counts the candidate as failed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from typing import Any
+
+from geyer_sim.analysis.gait_data import body_mass_of
+from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.simulation import Simulation, SimulationResult
+
+from .objective import term_values, total_of
+from .spec import OptimizationSpec
+
+
+def build_walk(spec: OptimizationSpec, values: Mapping[str, float]) -> tuple[Simulation, Any, Any]:
+    """(simulation, controller or None, assist hook or None) of one candidate."""
+    model = {v.key: values[v.name] for v in spec.variables if v.kind == "model"}
+    params = load_parameters(spec.walk.params, {**spec.walk.overrides, **model})
+    controller = hook = None
+    if spec.walk.controller is not None:
+        from assist_controllers.lib import as_assist_hook, get_controller_class
+
+        ctrl = {v.key: values[v.name] for v in spec.variables if v.kind == "controller"}
+        controller = get_controller_class(spec.walk.controller)({**spec.walk.controller_params, **ctrl})
+        hook = as_assist_hook(controller)
+    return Simulation(params), controller, hook
+
+
+def simulate_candidate(spec: OptimizationSpec, values: Mapping[str, float],
+                       duration_s: float | None = None) -> tuple[SimulationResult, Simulation, Any]:
+    """Walk one candidate (``duration_s`` defaults to the SPEC's); (result, simulation, controller)."""
+    sim, controller, hook = build_walk(spec, values)
+    duration = spec.walk.duration_s if duration_s is None else duration_s
+    if hook is None:
+        return sim.run(duration), sim, controller
+    return sim.run(duration, assist=hook, control_period_s=controller.control_period_s), sim, controller
+
+
+def evaluate_candidate(spec: OptimizationSpec, values: Mapping[str, float]) -> dict[str, Any]:
+    """The objective's raw terms, total, fall and timing of one candidate (module docstring)."""
+    start = time.perf_counter()
+    result, sim, _ = simulate_candidate(spec, values)
+    terms = term_values(result, spec.objective, spec.walk.duration_s, sim.constants,
+                        body_mass_of(sim.params))
+    total = total_of(terms, spec.objective, result.fell)
+    return {
+        "terms": terms,
+        "total": float(total),
+        "fell": bool(result.fell),
+        "fall_time_s": float(result.fall_time_s) if result.fell else math.nan,
+        "simulated_s": float(result.duration_s),
+        "sim_wall_s": float(result.wall_time_s),
+        "wall_s": time.perf_counter() - start,
+        "error": "",
+    }
+
+
+def failed_outcome(spec: OptimizationSpec, error: str) -> dict[str, Any]:
+    """The record of a candidate whose evaluation failed twice: the worst total."""
+    terms = {"mean_speed_mps": math.nan, **{c: math.nan for c in spec.objective.columns}}
+    return {
+        "terms": terms, "total": spec.objective.failed_total, "fell": False,
+        "fall_time_s": math.nan, "simulated_s": math.nan, "sim_wall_s": math.nan,
+        "wall_s": math.nan, "error": error.replace("\n", " ")[:300],
+    }
+
+
+def warm_up() -> float:
+    """Load (or compile) the numba kernels in this process; seconds it took."""
+    start = time.perf_counter()
+    Simulation(load_parameters()).run(0.01)
+    return time.perf_counter() - start
