@@ -17,12 +17,15 @@ could not check the paper's supplement and use zero slope (C¹ everywhere).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+_SCALAR_PATH_MAX = 4  # up to this many phases, a Python loop is ≈ 10× faster than ufuncs
 
-def _smoothstep(s: np.ndarray) -> np.ndarray:
+
+def _smoothstep(s: np.ndarray | float) -> np.ndarray | float:
     """Cubic Hermite 0 → 1 on s ∈ [0, 1] with zero end slopes: 3s² − 2s³."""
     return s * s * (3.0 - 2.0 * s)
 
@@ -57,6 +60,8 @@ class TorqueProfile:
     def torque(self, phase_fraction: float | np.ndarray) -> np.ndarray:
         """Torque at stride phase(s) in [0, 1]; NaN phase gives 0 (phase unknown)."""
         x = np.asarray(phase_fraction, dtype=float)
+        if x.ndim == 1 and x.size <= _SCALAR_PATH_MAX:  # a controller's per-leg call: no ufuncs
+            return np.array([self.peak_torque_nm * self._shape(float(v)) for v in x])
         rise = (x - self.onset_fraction) / self.rise_time_fraction
         fall = (x - self.peak_time_fraction) / self.fall_time_fraction
         shape = np.where(
@@ -65,3 +70,15 @@ class TorqueProfile:
             np.where((fall > 0.0) & (fall <= 1.0), 1.0 - _smoothstep(np.clip(fall, 0.0, 1.0)), 0.0),
         )
         return self.peak_torque_nm * np.nan_to_num(shape, nan=0.0)
+
+    def _shape(self, x: float) -> float:
+        """The profile's shape (0..1) at one phase; the same arithmetic as the array path."""
+        if math.isnan(x):  # phase unknown
+            return 0.0
+        rise = (x - self.onset_fraction) / self.rise_time_fraction
+        if rise >= 0.0 and x <= self.peak_time_fraction:
+            return _smoothstep(min(max(rise, 0.0), 1.0))
+        fall = (x - self.peak_time_fraction) / self.fall_time_fraction
+        if 0.0 < fall <= 1.0:
+            return 1.0 - _smoothstep(fall)
+        return 0.0

@@ -285,7 +285,8 @@ class Simulation:
         Resolution: the record period (1 ms by default), whatever the chunk length.
         """
         last = self._last_row
-        if not len(rows):  # one sample (keep_history=False, or a chunk shorter than a row)
+        one_sample = not len(rows) or (len(rows) == 1 and rows[0, kernel.R_TIME] >= last[kernel.R_TIME])
+        if one_sample:  # no row (keep_history=False, a chunk shorter than a row) or one tick's
             contact = last[kernel.R_CONTACT : kernel.R_CONTACT + 4].tolist()
             now = (contact[0] != 0 or contact[1] != 0, contact[2] != 0 or contact[3] != 0)
             prev = self._stance_prev
