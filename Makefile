@@ -95,7 +95,7 @@ test: setup
 	  $(ROS_RUN) $(VPY) -m pytest tests
 
 lint: $(STAMPS)/requirements
-	cd $(ROOT) && $(VENV)/bin/ruff check src tests $(wildcard benchmarks)
+	cd $(ROOT) && $(VENV)/bin/ruff check src tests $(wildcard benchmarks) $(wildcard studies)
 
 # Regenerates requirements-lock.txt: resolves requirements.txt (pins removed)
 # in a scratch venv per Python 3.10-3.13 found, then merges (needs the registry).

@@ -62,8 +62,9 @@ def add_compare_parser(subparsers: Any) -> None:
     p.add_argument("--window-start", type=float, default=STEADY_START_S, metavar="S",
                    help=f"start of the analysis window after the first sample, s (default "
                    f"{STEADY_START_S:g}, summarise's steady window)")
-    p.add_argument("--params", default=None, metavar="FILE|simulink|paper",
-                   help="parameter variant or YAML file (default simulink)")
+    p.add_argument("--params", default=None, metavar="FILE|VARIANT",
+                   help="parameter variant (simulink, paper, speed_1.0, speed_1.35, speed_1.6) or "
+                   "YAML file (default simulink)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one walker parameter (repeatable)")
     p.add_argument("--terrain", default=None, metavar="SPEC",

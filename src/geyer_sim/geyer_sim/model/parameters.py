@@ -24,7 +24,16 @@ from typing import Any
 
 import yaml
 
-VARIANTS = ("simulink", "paper")
+
+def _shipped_variants() -> tuple[str, ...]:
+    """``simulink``, ``paper``, then every other parameter file shipped in ``params/``
+    (the re-optimised ``speed_*`` variants of docs/optimization_results.md)."""
+    names = sorted(p.name[: -len(".yaml")] for p in resources.files("geyer_sim").joinpath("params").iterdir()
+                   if p.name.endswith(".yaml"))
+    return ("simulink", "paper", *(n for n in names if n not in ("simulink", "paper")))
+
+
+VARIANTS = _shipped_variants()
 INTEGRATORS = ("rk4", "ros2w")
 TERRAIN_KINDS = ("flat", "step", "slope")
 

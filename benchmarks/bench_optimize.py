@@ -1,0 +1,149 @@
+"""Optimisation throughput: the SCONE-style workload on 1 worker, all local cores and a scheduler.
+
+One CMA-ES generation of λ = 16 walks of 10 s around Geyer's gains (the first generation of
+``studies/speed_1.35.yaml``: 13 reflex parameters, σ₀ = 3 % of each range), evaluated
+
+1. by a Dask LocalCluster with 1 worker,
+2. by a LocalCluster with one worker per core,
+3. through a ``dask scheduler`` and ``dask worker`` processes started here (127.0.0.1),
+
+each ``--repeat`` times (default 3, interleaved; the median is printed with the range).
+Printed per configuration: evaluations per second; parallel efficiency = evaluations/s /
+(workers × evaluations/s of 1 worker) (target ≥ 0.85 on 2 cores); the engine's overhead
+per evaluation = (generation wall × workers − Σ the evaluations' own wall time) / λ, i.e.
+what dispatching, serialising and waiting cost beyond the walks (target ≤ 5 ms; on
+several workers it includes the idle tail of a generation whose walks differ in length);
+the time inside an evaluation that is not the compiled simulation (parameters, model
+constants, objective terms); and the projected wall time of the 1000-generation workload.
+
+    .venv/bin/python benchmarks/bench_optimize.py [--repeat 3] [--workers N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import socket
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from geyer_sim.optimize import load_spec
+from geyer_sim.optimize.evaluators import (
+    connect_scheduler,
+    local_cores,
+    start_local_cluster,
+)
+
+REPO = Path(__file__).resolve().parents[1]
+SPEC_PATH = REPO / "studies" / "speed_1.35.yaml"
+GENERATIONS_PROJECTED = 1000
+
+
+def first_generation(spec) -> list[dict[str, float]]:
+    import cma
+    from geyer_sim.optimize.run import _cma_options
+
+    es = cma.CMAEvolutionStrategy(spec.start_unit(), spec.cma.sigma0, _cma_options(spec))
+    return [spec.values_of(np.asarray(x)) for x in es.ask()]
+
+
+def measure(evaluator, spec, candidates) -> dict[str, float]:
+    evaluator.warm_up()
+    t0 = time.perf_counter()
+    outcomes = evaluator.evaluate(spec, candidates)
+    wall = time.perf_counter() - t0
+    workers = evaluator.workers
+    eval_wall = sum(o["wall_s"] for o in outcomes)
+    sim_wall = sum(o["sim_wall_s"] for o in outcomes)
+    return {
+        "wall_s": wall,
+        "workers": workers,
+        "evaluations_per_s": len(outcomes) / wall,
+        "overhead_ms": 1e3 * (wall * workers - eval_wall) / len(outcomes),
+        "in_evaluation_ms": 1e3 * (eval_wall - sim_wall) / len(outcomes),
+        "falls": sum(o["fell"] for o in outcomes),
+    }
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class LocalSchedulerProcesses:
+    """``dask scheduler`` + ``dask worker`` processes on 127.0.0.1 (stopped on exit)."""
+
+    def __init__(self, workers: int) -> None:
+        dask = str(Path(sys.executable).with_name("dask"))
+        self.address = f"tcp://127.0.0.1:{free_port()}"
+        port = self.address.rsplit(":", 1)[1]
+        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        self.procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", port,
+                                        "--dashboard-address", "127.0.0.1:0"], **quiet)]
+        self.procs += [subprocess.Popen([dask, "worker", self.address, "--nthreads", "1", "--host",
+                                         "127.0.0.1", "--dashboard-address", "127.0.0.1:0", "--no-nanny"],
+                                        **quiet) for _ in range(workers)]
+
+    def close(self) -> None:
+        for p in reversed(self.procs):
+            p.terminate()
+        for p in self.procs:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3, help="runs per configuration (default 3)")
+    parser.add_argument("--workers", type=int, default=local_cores(), help="local cores to use")
+    args = parser.parse_args()
+    spec = load_spec(SPEC_PATH)
+    candidates = first_generation(spec)
+    n = args.workers
+    print(f"workload: one generation of λ = {len(candidates)} walks of {spec.walk.duration_s:g} s "
+          f"({SPEC_PATH.relative_to(REPO)}), {args.repeat} interleaved repeats; {n} local cores")
+    results: dict[str, list[dict[str, float]]] = {"1 worker": [], f"LocalCluster, {n} workers": [],
+                                                  f"dask scheduler + {n} dask worker": []}
+    for _ in range(args.repeat):
+        for label, start in (("1 worker", lambda: start_local_cluster(1)),
+                             (f"LocalCluster, {n} workers", lambda: start_local_cluster(n))):
+            evaluator = start()
+            try:
+                results[label].append(measure(evaluator, spec, candidates))
+            finally:
+                evaluator.close()
+        cluster = LocalSchedulerProcesses(n)
+        try:
+            evaluator = connect_scheduler(cluster.address)
+            try:
+                results[f"dask scheduler + {n} dask worker"].append(measure(evaluator, spec, candidates))
+            finally:
+                evaluator.close()
+        finally:
+            cluster.close()
+    base = statistics.median(r["evaluations_per_s"] for r in results["1 worker"])
+    print(f"\n{'configuration':<30}{'eval/s':>16}{'efficiency':>12}{'overhead ms/eval':>20}"
+          f"{'in-eval non-sim ms':>20}{'1000 gens':>12}")
+    for label, runs in results.items():
+        rate = [r["evaluations_per_s"] for r in runs]
+        med = statistics.median(rate)
+        workers = runs[0]["workers"]
+        eff = med / (workers * base)
+        over = statistics.median(r["overhead_ms"] for r in runs)
+        inner = statistics.median(r["in_evaluation_ms"] for r in runs)
+        projected_h = GENERATIONS_PROJECTED * len(candidates) / med / 3600
+        print(f"{label:<30}{med:>8.2f} [{min(rate):.2f}–{max(rate):.2f}]{eff:>10.2f}{over:>20.1f}"
+              f"{inner:>20.1f}{projected_h:>10.2f} h")
+    print(f"\nfalls in the generation: {results['1 worker'][0]['falls']} of {len(candidates)} "
+          "(a fall ends its walk early: the walks differ in length)")
+    print("targets: parallel efficiency ≥ 0.85 on 2 cores, engine overhead ≤ 5 ms per evaluation")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,314 @@
+"""After the optimisation runs: validate, compare and plot the three studies.
+
+    .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.35 --variant speed_1.35
+    .venv/bin/python studies/evaluate_studies.py cot-speed
+    .venv/bin/python studies/evaluate_studies.py hilo-check studies/results/ankle_profile
+    .venv/bin/python studies/evaluate_studies.py adaptation studies/results/ankle_profile studies/results/adaptation
+
+``speed-variant`` walks the run's candidates for 120 s, best total first, and ships the first
+that does not fall and keeps its speed band as ``src/geyer_sim/geyer_sim/params/<variant>.yaml``
+(a 10 s optimisation cannot see a fall at 60 s; the table printed says which were tried).
+``cot-speed`` plots the cost of transport of Geyer's gains and of the variants against speed
+beside the human values of the literature. ``hilo-check`` walks the best ankle profile with
+``benchmarks/assist_sweep.py``'s protocol (45 s, window 12-45 s) beside every sweep point in
+the same speed band. ``adaptation`` walks the four conditions of study (c) for 60 s and
+plots what changed in the gait and the muscles. Results are docs/optimization_results.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from geyer_sim.analysis.comparison import compare_walks
+from geyer_sim.analysis.gait import summarise
+from geyer_sim.analysis.gait_cycle import normalise_to_cycle, stance_edges_s
+from geyer_sim.analysis.gait_data import from_simulation_result
+from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.sensors import JOINT_NAMES, MUSCLE_NAMES
+from geyer_sim.model.simulation import Simulation
+from geyer_sim.optimize import read_generations, run_from_folder, simulate_candidate
+from geyer_sim.optimize.outputs import model_parameter_diff
+
+REPO = Path(__file__).resolve().parents[1]
+PARAMS_DIR = REPO / "src" / "geyer_sim" / "geyer_sim" / "params"
+FIGURES = REPO / "docs" / "figures"
+VARIANTS = ("speed_1.0", "speed_1.35", "speed_1.6")
+VALIDATION_S = 120.0
+# ACSM's walking equation (ACSM's Guidelines for Exercise Testing and Prescription):
+# VO2 = 0.1 mL/(kg·m) × speed + 3.5 mL/(kg·min) rest, for 50-100 m/min (0.83-1.67 m/s);
+# net = 0.1 mL O2/(kg·m) × 20.1 J/mL ≈ 2.0 J/(kg·m), the same at every speed of its range.
+ACSM_NET_COT = 0.1 * 20.1
+ACSM_RANGE_MPS = (50 / 60, 100 / 60)
+
+
+def walk_summary(result: Any) -> dict[str, Any]:
+    s = summarise(result)
+    return {"fell": s["fell"], "fall_time_s": s["fall_time_s"], "speed_mps": s["mean_speed_mps"],
+            "cot": s["metabolic_cost_of_transport_j_per_kg_m"], "stride_s": s["stride_time_s"],
+            "stride_m": s["stride_length_m"], "stance_left": s["stance_fraction"]["left"]}
+
+
+# ---- (a) speed variants ----------------------------------------------------------------
+def cmd_speed_variant(args: argparse.Namespace) -> None:
+    run = run_from_folder(args.run)
+    spec = run.spec
+    speed_term = next(t for t in spec.objective.terms if t.kind == "speed")
+    band = (speed_term.settings["min_mps"], speed_term.settings["max_mps"])
+    rows = [r for r in read_generations(Path(args.run) / "generations.csv") if not r["fell"] and not r["error"]]
+    rows.sort(key=lambda r: r["total"])
+    print(f"{spec.name}: {len(rows)} candidates walked 10 s; trying the best for {VALIDATION_S:g} s, "
+          f"band {band[0]:.2f}-{band[1]:.2f} m/s")
+    print("| rank | generation | total (10 s) | fell (120 s) | speed m/s | CoT J/(kg·m) | stride s |")
+    print("|---|---|---|---|---|---|---|")
+    seen: set[tuple[float, ...]] = set()
+    chosen = None
+    for rank, row in enumerate(rows[: args.max_candidates]):
+        key = tuple(row[n] for n in spec.variable_names)
+        if key in seen:
+            continue
+        seen.add(key)
+        values = {n: row[n] for n in spec.variable_names}
+        result = simulate_candidate(spec, values, VALIDATION_S)[0]
+        s = walk_summary(result)
+        fell = f"{s['fall_time_s']:.1f} s" if s["fell"] else "no"
+        print(f"| {rank} | {row['generation']} | {row['total']:.4f} | {fell} | {s['speed_mps'] or math.nan:.3f} | "
+              f"{s['cot'] or math.nan:.3f} | {s['stride_s'] or math.nan:.3f} |", flush=True)
+        if not s["fell"] and band[0] <= s["speed_mps"] <= band[1]:
+            chosen = (rank, row, values, s)
+            break
+    if chosen is None:
+        print("no candidate walked 120 s in its band: nothing shipped")
+        return
+    rank, row, values, s = chosen
+    diff = model_parameter_diff(spec, values)
+    header = [
+        f"{args.variant}: Geyer & Herr's walker with reflex gains re-optimised for minimum metabolic",
+        f"cost of transport at {0.5 * (band[0] + band[1]):g} m/s (study (a) of docs/optimization_results.md).",
+        f"Made by: geyer-sim optimize studies/{spec.name}.yaml --out studies/results/{spec.name}",
+        f"then: python studies/evaluate_studies.py speed-variant studies/results/{spec.name} --variant {args.variant}",
+        f"Candidate: generation {row['generation']}, candidate {row['candidate']} (rank {rank} by 10 s total",
+        f"{row['total']:.5g}; the first of the ranking that walks {VALIDATION_S:g} s in its speed band).",
+        f"{VALIDATION_S:g} s walk: speed {s['speed_mps']:.4f} m/s, CoT {s['cot']:.4f} J/(kg·m), stride {s['stride_s']:.4f} s.",
+    ]
+    tree: dict[str, Any] = {"base": "simulink"}
+    for key, value in diff.items():
+        node = tree
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    path = PARAMS_DIR / f"{args.variant}.yaml"
+    path.write_text("\n".join(f"# {line}" for line in header) + "\n" + yaml.safe_dump(tree, sort_keys=False))
+    load_parameters(path)
+    (Path(args.run) / "variant.json").write_text(json.dumps(
+        {"variant": args.variant, "rank": rank, "generation": row["generation"],
+         "candidate": row["candidate"], "total_10s": row["total"], "validation_120s": s,
+         "values": values}, indent=2))
+    print(f"wrote {path}")
+
+
+# ---- (a) cost of transport against speed ------------------------------------------------
+def cmd_cot_speed(args: argparse.Namespace) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    points = []
+    for name in ("simulink", *VARIANTS):
+        try:
+            params = load_parameters(name)
+        except ValueError as exc:
+            print(f"{name}: {exc}")
+            continue
+        s = walk_summary(Simulation(params).run(VALIDATION_S))
+        points.append((name, s))
+        print(f"{name:<12} fell {s['fell']}, speed {s['speed_mps']:.3f} m/s, CoT {s['cot']:.3f} J/(kg·m), "
+              f"stride {s['stride_s']:.3f} s, {s['stride_m']:.3f} m", flush=True)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for name, s in points:
+        marker = "s" if name == "simulink" else "o"
+        label = "Geyer's gains" if name == "simulink" else name
+        ax.plot(s["speed_mps"], s["cot"], marker, ms=8, label=f"{label} (model, muscles only)")
+    ax.hlines(ACSM_NET_COT, *ACSM_RANGE_MPS, colors="k", linestyles="--",
+              label="human net CoT, ACSM walking equation")
+    ax.set_xlabel("speed, m/s (mean over 3-120 s)")
+    ax.set_ylabel("metabolic cost of transport, J/(kg·m)")
+    ax.set_xlim(0.8, 1.8)
+    ax.set_ylim(0, max(s["cot"] for _, s in points) * 1.2)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Cost of transport against speed, 120 s walks")
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(FIGURES / "cot_vs_speed.png", dpi=110)
+    print(f"wrote {FIGURES / 'cot_vs_speed.png'}")
+
+
+# ---- (b) the best ankle profile against the sweep -----------------------------------------
+def _assist_sweep_module() -> Any:
+    spec = importlib.util.spec_from_file_location("assist_sweep", REPO / "benchmarks" / "assist_sweep.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def cmd_hilo_check(args: argparse.Namespace) -> None:
+    sweep = _assist_sweep_module()
+    run = run_from_folder(args.run)
+    spec = run.spec
+    best = {v.key: run.best_values[v.name] for v in spec.variables if v.kind == "controller"}
+    duration, window = 45.0, 12.0
+    params = load_parameters()
+    baseline = Simulation(params).run(duration)
+    base = compare_walks(baseline, baseline, start_after_s=window)["change"]
+    v0 = base["mean_speed_mps"]["unassisted"]
+    band = (0.97 * v0, 1.03 * v0)
+    print(f"sweep protocol: {duration:g} s walks, window {window:g}-{duration:g} s; unassisted speed "
+          f"{v0:.4f} m/s, CoT {base['metabolic_cost_of_transport_j_per_kg_m']['unassisted']:.4f}; "
+          f"band ±3 %: {band[0]:.4f}-{band[1]:.4f} m/s")
+    rows = []
+    candidates = [("optimised (study b)", {**spec.walk.controller_params, **best})]
+    for s in sweep.SWEEPS:
+        if s.controller != "time_profile":
+            continue
+        for value in s.values:
+            candidates.append((f"sweep {s.parameter} = {value:g}", {**s.fixed, s.parameter: value}))
+    print("| walk | fell | speed m/s | Δspeed % | in band | CoT J/(kg·m) | ΔCoT % |")
+    print("|---|---|---|---|---|---|---|")
+    for label, overrides in candidates:
+        result, _ = sweep.assisted_walk(params, "time_profile", overrides, duration)
+        c = compare_walks(baseline, result, start_after_s=window)
+        speed = c["change"]["mean_speed_mps"]["assisted"]
+        cot = c["change"]["metabolic_cost_of_transport_j_per_kg_m"]
+        fell = c["fall"]["assisted_fell"]
+        inside = (not fell) and band[0] <= speed <= band[1]
+        rows.append((label, inside, cot["assisted"]))
+        print(f"| {label} | {'yes' if fell else 'no'} | {speed:.4f} | "
+              f"{c['change']['mean_speed_mps']['delta_percent']:+.1f} | {'yes' if inside else 'no'} | "
+              f"{cot['assisted']:.4f} | {cot['delta_percent']:+.1f} |", flush=True)
+    best_row = rows[0]
+    in_band = [r for r in rows[1:] if r[1]]
+    beaten = all(best_row[2] <= r[2] for r in in_band)
+    print(f"\noptimised profile: {best}")
+    print(f"in band: {'yes' if best_row[1] else 'NO'}; CoT {best_row[2]:.4f} vs the best in-band sweep point "
+          f"{min((r[2] for r in in_band), default=math.nan):.4f} ({len(in_band)} in band): "
+          f"{'at least as good as every one' if beaten and best_row[1] else 'NOT better than all'}")
+
+
+# ---- (c) adaptation -------------------------------------------------------------------------
+def _profile_params(run_dir: str) -> dict[str, Any]:
+    run = run_from_folder(run_dir)
+    best = {v.key: run.best_values[v.name] for v in run.spec.variables if v.kind == "controller"}
+    return {**run.spec.walk.controller_params, **best}
+
+
+def _walk(params: Any, profile: dict[str, Any] | None, duration: float) -> Any:
+    sim = Simulation(params)
+    if profile is None:
+        return sim.run(duration)
+    from assist_controllers.lib import as_assist_hook, get_controller_class
+
+    controller = get_controller_class("time_profile")(profile)
+    return sim.run(duration, assist=as_assist_hook(controller), control_period_s=controller.control_period_s)
+
+
+def cmd_adaptation(args: argparse.Namespace) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    profile = _profile_params(args.profile_run)
+    adapted_run = run_from_folder(args.adapted_run)
+    adapted_params = load_parameters(
+        "simulink", {v.key: adapted_run.best_values[v.name] for v in adapted_run.spec.variables})
+    conditions = {
+        "unassisted, Geyer's gains": (load_parameters("simulink"), None),
+        "unassisted, re-optimised (speed_1.35)": (load_parameters("speed_1.35"), None),
+        "assisted, Geyer's gains": (load_parameters("simulink"), profile),
+        "assisted, adapted gains": (adapted_params, profile),
+    }
+    results = {name: _walk(p, prof, args.duration) for name, (p, prof) in conditions.items()}
+    window = args.window_start
+    print(f"{args.duration:g} s walks, figures over {window:g}-{args.duration:g} s; profile {profile}")
+    print("| condition | fell | speed m/s | CoT J/(kg·m) | metabolic power W/kg | stride s | stride m |")
+    print("|---|---|---|---|---|---|---|")
+    for name, r in results.items():
+        s = summarise(r, start_after_s=window)
+        cot, speed = s["metabolic_cost_of_transport_j_per_kg_m"], s["mean_speed_mps"]
+        fell = f"{s['fall_time_s']:.1f} s" if s["fell"] else "no"
+        print(f"| {name} | {fell} | {speed:.4f} | {cot:.4f} | "
+              f"{cot * speed:.4f} | {s['stride_time_s']:.4f} | {s['stride_length_m']:.4f} |")
+    names = list(results)
+    pairs = ((names[1], names[3], "device benefit to the adapted wearer"),
+             (names[0], names[2], "device on the unadapted walker (Geyer's gains)"),
+             (names[0], names[1], "re-optimisation without device"))
+    for a, b, label in pairs:
+        c = compare_walks(results[a], results[b], start_after_s=window)["change"]
+        cot = c["metabolic_cost_of_transport_j_per_kg_m"]
+        groups = c["muscle_groups_both_legs"]
+        print(f"\n{label}: {b} vs {a}: CoT {cot['unassisted']:.4f} → {cot['assisted']:.4f} "
+              f"({cot['delta_percent']:+.1f} %), speed {c['mean_speed_mps']['delta_percent']:+.1f} %")
+        for g in ("hip", "knee", "ankle"):
+            m = groups[g]["metabolic_cost_j_per_kg_m"]
+            print(f"  {g}: metabolic share {m['unassisted']:.3f} → {m['assisted']:.3f} ({m['delta_percent']:+.1f} %)")
+    print("\nreflex parameters, speed_1.35 → adapted:")
+    base = load_parameters("speed_1.35")
+    for v in adapted_run.spec.variables:
+        new = adapted_run.best_values[v.name]
+        print(f"  {v.key}: {base[v.key]:.4g} → {new:.4g} ({100 * (new - base[v.key]) / abs(base[v.key]):+.1f} %)")
+    # gait and muscles over the gait cycle (left leg, strides in the window)
+    fig, axes = plt.subplots(2, 5, figsize=(17, 6.5), sharex=True)
+    panels = [("angle", j) for j in (0, 1, 2)] + [("act", MUSCLE_NAMES.index(m)) for m in
+                                                   ("left_SOL", "left_GAS", "left_TA", "left_VAS", "left_HAM",
+                                                    "left_GLU", "left_HFL")]
+    for name, r in results.items():
+        data = from_simulation_result(r)
+        hs = stance_edges_s(data.time_s, data.stance[:, 0])[0]
+        win = (data.time_s[0] + window, data.time_s[-1])
+        for ax, (kind, idx) in zip(axes.flat, panels, strict=True):
+            signal = np.degrees(data.joint_angle_rad[:, idx]) if kind == "angle" else data.activation[:, idx]
+            avg = normalise_to_cycle(data.time_s, signal, hs, window_s=win)
+            ax.plot(avg.percent, avg.mean, label=name)
+            ax.set_title(JOINT_NAMES[idx] + " (deg)" if kind == "angle" else MUSCLE_NAMES[idx] + " activation")
+    for ax in axes[1]:
+        ax.set_xlabel("% gait cycle (left heel strike)")
+    axes.flat[0].legend(fontsize=7)
+    fig.tight_layout()
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    fig.savefig(FIGURES / "adaptation_gait_cycle.png", dpi=100)
+    print(f"wrote {FIGURES / 'adaptation_gait_cycle.png'}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("speed-variant")
+    p.add_argument("run")
+    p.add_argument("--variant", required=True)
+    p.add_argument("--max-candidates", type=int, default=40)
+    p.set_defaults(func=cmd_speed_variant)
+    sub.add_parser("cot-speed").set_defaults(func=cmd_cot_speed)
+    p = sub.add_parser("hilo-check")
+    p.add_argument("run")
+    p.set_defaults(func=cmd_hilo_check)
+    p = sub.add_parser("adaptation")
+    p.add_argument("profile_run")
+    p.add_argument("adapted_run")
+    p.add_argument("--duration", type=float, default=60.0)
+    p.add_argument("--window-start", type=float, default=4.0)
+    p.set_defaults(func=cmd_adaptation)
+    args = parser.parse_args()
+    args.func(args)
+
+
+if __name__ == "__main__":
+    main()
