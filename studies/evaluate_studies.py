@@ -21,6 +21,7 @@ import argparse
 import importlib.util
 import json
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -156,6 +157,7 @@ def cmd_cot_speed(args: argparse.Namespace) -> None:
 def _assist_sweep_module() -> Any:
     spec = importlib.util.spec_from_file_location("assist_sweep", REPO / "benchmarks" / "assist_sweep.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules["assist_sweep"] = module  # dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
 

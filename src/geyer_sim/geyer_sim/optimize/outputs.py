@@ -110,14 +110,15 @@ def convergence_figure(run: OptimizationRun, path: Path) -> Path:
     ax1.plot(gens, [r["total"] for r in best_rows], ".", color="C0", label="generation best")
     ax1.plot(gens, medians, "-", color="C1", alpha=0.7, label="generation median")
     ax1.plot(gens, best_so_far, "-", color="k", label="best so far")
-    finite = [m for m in medians if m < spec.objective.fall_base]
-    if finite:
-        top = max(finite)
+    finite = sorted(m for m in medians if m < spec.objective.fall_base)
+    if finite:  # scale to the walks that did not fall; a few bad generations stay off the top
+        top = finite[int(0.9 * (len(finite) - 1))]
         low = min(best_so_far)
-        ax1.set_ylim(low - 0.05 * (top - low + 1e-9), top + 0.05 * (top - low + 1e-9))
+        margin = 0.1 * (top - low) + 1e-9
+        ax1.set_ylim(low - margin, top + margin)
     ax1.set_ylabel("total objective")
     ax1.set_title(f"{spec.name}: CMA-ES, λ = {spec.cma.population}, {len(spec.variables)} variables "
-                  "(falls ≥ base are off the scale)")
+                  "(medians above the top are off the scale)", fontsize=10)
     ax1.legend(fontsize=8)
     ax1.grid(alpha=0.3)
     for k, var in enumerate(spec.variables):
@@ -129,7 +130,7 @@ def convergence_figure(run: OptimizationRun, path: Path) -> Path:
     ax2.legend(fontsize=6, ncol=3, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax2.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path
 
