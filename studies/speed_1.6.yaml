@@ -5,7 +5,10 @@ name: speed_1.6
 description: >
   Reflex gains (12 of Geyer's stance/swing gains, ±50 % of his values, and the trunk's
   reference lean) re-optimised for minimum metabolic cost of transport at 1.6 ± 0.05 m/s,
-  starting from Geyer & Herr's gains. 10 s walks, cost and speed over 4-10 s.
+  starting from Geyer & Herr's gains. 10 s walks, cost and speed over 4-10 s. Here the
+  initial forward velocity varies too (Geyer's 1.3 m/s as start): in a first run with the
+  reflex parameters only, no candidate of 21 generations (336 walks) walked faster than
+  1.48 m/s over 4-10 s; the walker could not accelerate to 1.6 m/s within the walk.
 walk:
   params: simulink
   duration_s: 10.0
@@ -24,6 +27,7 @@ variables:
     reflexes.gain_ham_swing: [0.325, 0.975]
     reflexes.gain_glu_swing: [0.25, 0.75]
     reflexes.trunk_reference_lean_deg: [0.0, 12.0]
+    initial_state.forward_velocity_m_s: [1.0, 2.0]
 objective:
   window_start_s: 4.0
   terms:

@@ -14,6 +14,7 @@ run finished, 2 bad input (SPEC key, bound or term; output folder in use), 130 i
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from pathlib import Path
@@ -41,6 +42,10 @@ def add_optimize_parser(subparsers: Any) -> None:
                    help="walk length of report.md's start-vs-best comparison (default: the SPEC's)")
     p.add_argument("--no-progress", action="store_true", help="no line per generation")
     p.set_defaults(func=cmd_optimize)
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
 
 
 def _duration(seconds: float) -> str:
@@ -93,6 +98,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     except (SpecError, RunError) as exc:
         raise CliError(str(exc)) from None
 
+    signal.signal(signal.SIGTERM, _interrupt)  # a kill from a scheduler or a shell: like Ctrl-C
     say = (lambda *a: None) if args.no_progress else (lambda text: print(text, flush=True))
     print(f"optimize {spec.name}: {len(spec.variables)} variables, λ = {spec.cma.population}, "
           f"≤ {spec.cma.generations} generations of {spec.walk.duration_s:g} s walks → {out_dir}", flush=True)
