@@ -11,8 +11,9 @@ from collections import namedtuple
 
 import numpy as np
 
+from .device import DeviceMass, DeviceSpec
 from .parameters import ParameterError, WalkerParameters
-from .sensors import MUSCLE_NAMES_PER_LEG
+from .sensors import JOINT_NAMES, MUSCLE_NAMES_PER_LEG
 
 JOINTS_PER_LEG = ("ankle", "knee", "hip")
 TERRAIN_CODES = {"flat": 0, "step": 1, "slope": 2}
@@ -39,7 +40,10 @@ _FIELDS = (
     # terrain
     "terrain_kind terrain_x0 terrain_h terrain_slope "
     # integration
-    "dt neural_every met_every lag_long lag_mid lag_short buf_len"
+    "dt neural_every met_every lag_long lag_mid lag_short buf_len "
+    # device (device.py): dev_on 0 = the ideal device; (6,) arrays in φ order per joint
+    "dev_on dev_active dev_omega dev_zeta dev_tau_max dev_rate_max dev_fc dev_fv dev_v_eps "
+    "dev_inertia dev_k dev_d"
 )
 ModelConstants = namedtuple("ModelConstants", _FIELDS.split())
 
@@ -69,7 +73,78 @@ def _lag_steps(delay_s: float, period_s: float, key: str) -> int:
     return int(lag)
 
 
-def build_constants(p: WalkerParameters, dt_s: float | None = None) -> ModelConstants:
+#: Coulomb friction is smoothed as F_c·tanh(ω/ω_ε) (a sign function cannot be integrated
+#: with error control); ω_ε = 0.05 rad/s ≈ 3 °/s, well below the joint rates of walking.
+FRICTION_SMOOTHING_RAD_S = 0.05
+# φ index of each JOINT_NAMES entry (φ order per leg: ankle, knee, hip)
+_PHI_OF_JOINT = {name: 3 * (i // 3) + (2 - i % 3) for i, name in enumerate(JOINT_NAMES)}
+
+
+def _add_point_mass(m: float, c: float, i: float, extra: DeviceMass, at: float) -> tuple[float, float, float]:
+    """(mass, CG, inertia about the CG) of a body (m, CG at coordinate c, I) plus a device
+    mass at coordinate ``at`` on the same axis (parallel axis theorem)."""
+    m_new = m + extra.mass_kg
+    c_new = (m * c + extra.mass_kg * at) / m_new
+    i_new = i + m * (c - c_new) ** 2 + extra.inertia_kg_m2 + extra.mass_kg * (at - c_new) ** 2
+    return m_new, c_new, i_new
+
+
+def _body_with_device(body: dict[str, float], device: DeviceSpec | None, sheet_from_knee_m: float) -> dict[str, float]:
+    """Segment masses, CGs and inertias with the device masses added (positions along the
+    segment axes: the planar model's segments are lines, an offset across them is not modelled).
+
+    Coordinates: HAT CG above the hip; upper thigh CG below the hip; lower thigh CG above
+    the knee; shank CG above the ankle; foot CG forward of the ankle. A thigh mass goes to
+    the thigh part it sits on (above or below the pressure sheet)."""
+    if device is None or not device.masses:
+        return body
+    b = dict(body)
+    for extra in device.masses:
+        s = extra.position_m
+        if extra.segment == "trunk":
+            b["m_hat"], b["l_hat"], b["i_hat"] = _add_point_mass(b["m_hat"], b["l_hat"], b["i_hat"], extra, s)
+        elif extra.segment == "thigh":
+            if s < b["l_thigh"] - sheet_from_knee_m:  # above the sheet: upper thigh
+                b["m_ut"], b["c_ut"], b["i_ut"] = _add_point_mass(b["m_ut"], b["c_ut"], b["i_ut"], extra, s)
+            else:
+                b["m_lt"], b["c_lt"], b["i_lt"] = _add_point_mass(
+                    b["m_lt"], b["c_lt"], b["i_lt"], extra, b["l_thigh"] - s)
+        elif extra.segment == "shank":
+            b["m_sh"], b["c_sh"], b["i_sh"] = _add_point_mass(b["m_sh"], b["c_sh"], b["i_sh"], extra, b["l_sh"] - s)
+        else:  # foot
+            b["m_ft"], b["f_cg"], b["i_ft"] = _add_point_mass(b["m_ft"], b["f_cg"], b["i_ft"], extra, s)
+    b["m_total"] = b["m_hat"] + 2 * (b["m_ut"] + b["m_lt"] + b["m_sh"] + b["m_ft"])
+    return b
+
+
+def _device_arrays(device: DeviceSpec | None) -> dict[str, object]:
+    """The actuator constants per joint (φ order); all zero without actuators."""
+    names = ["dev_active", "dev_omega", "dev_zeta", "dev_tau_max", "dev_rate_max", "dev_fc", "dev_fv", "dev_v_eps", "dev_inertia", "dev_k", "dev_d"]
+    arrays = {n: np.zeros(6) for n in names}
+    arrays["dev_inertia"][:] = 1.0  # never divided by zero, even for a joint without actuator
+    actuators = {} if device is None else device.actuators
+    for joint, a in actuators.items():
+        j = _PHI_OF_JOINT[joint]
+        arrays["dev_active"][j] = 1.0
+        arrays["dev_omega"][j] = 2.0 * math.pi * a.bandwidth_hz
+        arrays["dev_zeta"][j] = a.damping_ratio
+        arrays["dev_tau_max"][j] = a.max_torque_nm
+        arrays["dev_rate_max"][j] = a.max_torque_rate_nm_s
+        arrays["dev_fc"][j] = a.coulomb_friction_nm
+        arrays["dev_fv"][j] = a.viscous_friction_nm_s_per_rad
+        arrays["dev_v_eps"][j] = FRICTION_SMOOTHING_RAD_S
+        arrays["dev_inertia"][j] = a.reflected_inertia_kg_m2
+        arrays["dev_k"][j] = a.interface_stiffness_nm_per_rad
+        arrays["dev_d"][j] = a.interface_damping_nm_s_per_rad
+    # any device (also one without actuators) has the device states: a joint without an
+    # actuator then gets no assistance at all
+    return {"dev_on": 0.0 if device is None else 1.0, **arrays}
+
+
+def build_constants(
+    p: WalkerParameters, dt_s: float | None = None, device: DeviceSpec | None = None
+) -> ModelConstants:
+    """The constant record; ``device`` adds its masses to the segments and its actuators."""
     rad = math.radians
     dt = float(p.dt_s if dt_s is None else dt_s)
     g = p["body.gravity_m_s2"]
@@ -111,28 +186,32 @@ def build_constants(p: WalkerParameters, dt_s: float | None = None) -> ModelCons
     lag_mid = _lag_steps(p[r + "delay_mid_s"], neural_period, r + "delay_mid_s")
     lag_short = _lag_steps(p[r + "delay_short_s"], neural_period, r + "delay_short_s")
     a = "abort."
+    body = _body_with_device({
+        "m_hat": m_hat,
+        "i_hat": p["body.hat_inertia_kg_m2"],
+        "l_hat": p["body.hat_cg_above_hip_m"],
+        "m_ut": (1 - frac) * m_thigh,
+        "i_ut": i_thigh * (1 - frac) ** 3,
+        "c_ut": (1 - frac) * (thigh_len - thigh_cg),  # hip to upper-thigh CG (0.04 m)
+        "m_lt": frac * m_thigh,
+        "i_lt": i_thigh * frac**3,
+        "c_lt": frac * thigh_cg,  # knee to lower-thigh CG (0.24 m)
+        "l_thigh": thigh_len,
+        "m_sh": p["body.shank_mass_kg"],
+        "i_sh": p["body.shank_inertia_kg_m2"],
+        "l_sh": p["body.shank_length_m"],
+        "c_sh": p["body.shank_cg_above_ankle_m"],
+        "m_ft": p["body.foot_mass_kg"],
+        "i_ft": p["body.foot_inertia_kg_m2"],
+        "f_cg": ankle_to_ball - p["body.foot_cg_to_ball_m"],
+        "m_total": m_total,
+    }, device, frac * thigh_len)
     return ModelConstants(
         g=g,
-        m_hat=m_hat,
-        i_hat=p["body.hat_inertia_kg_m2"],
-        l_hat=p["body.hat_cg_above_hip_m"],
-        m_ut=(1 - frac) * m_thigh,
-        i_ut=i_thigh * (1 - frac) ** 3,
-        c_ut=(1 - frac) * (thigh_len - thigh_cg),  # hip to upper-thigh CG (0.04 m)
-        m_lt=frac * m_thigh,
-        i_lt=i_thigh * frac**3,
-        c_lt=frac * thigh_cg,  # knee to lower-thigh CG (0.24 m)
-        l_thigh=thigh_len,
-        m_sh=p["body.shank_mass_kg"],
-        i_sh=p["body.shank_inertia_kg_m2"],
-        l_sh=p["body.shank_length_m"],
-        c_sh=p["body.shank_cg_above_ankle_m"],
-        m_ft=p["body.foot_mass_kg"],
-        i_ft=p["body.foot_inertia_kg_m2"],
+        **body,
         f_ball=ankle_to_ball,
         f_heel=p["body.foot_heel_to_ball_m"] - ankle_to_ball,
-        f_cg=ankle_to_ball - p["body.foot_cg_to_ball_m"],
-        m_total=m_total,
+        # the sensor keeps the body's own calibration: a device on the trunk loads the sheets more
         k_sheet=m_hat * g / p["sheet.reference_compression_m"],
         v_sheet=p["sheet.max_velocity_m_s"],
         d_ref=p["sheet.reference_compression_m"],
@@ -210,4 +289,5 @@ def build_constants(p: WalkerParameters, dt_s: float | None = None) -> ModelCons
         lag_mid=lag_mid,
         lag_short=lag_short,
         buf_len=max(lag_long, lag_mid, lag_short) + 1,
+        **_device_arrays(device),
     )

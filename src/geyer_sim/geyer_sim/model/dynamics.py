@@ -5,6 +5,7 @@ the assistance torque and every discrete mode are held over the step (they are i
 nothing in this module changes discrete state (reference §8 item 15).
 """
 
+import math
 from collections import namedtuple
 
 import numba
@@ -28,6 +29,10 @@ from .muscles import (
 )
 from .state import (
     IACT,
+    ID_ANGLE,
+    ID_ANGLE_RATE,
+    ID_TORQUE,
+    ID_TORQUE_RATE,
     ILCE,
     ILOAD,
     IQ,
@@ -43,7 +48,8 @@ from .terrain import ground_height_at
 
 Workspace = namedtuple(
     "Workspace",
-    "M M_full rhs pos vel jac bias coef phi phi_rate l_mtu arm force v_ce torque_leg torque tau qdd grf",
+    "M M_full rhs pos vel jac bias coef phi phi_rate l_mtu arm force v_ce torque_leg torque tau qdd grf "
+    "dev_motor dev_delivered dev_d_state",
 )
 
 
@@ -69,6 +75,9 @@ def make_workspace() -> Workspace:
         tau=np.zeros(6),
         qdd=np.zeros(NQ),
         grf=np.zeros((4, 2)),
+        dev_motor=np.zeros(6),
+        dev_delivered=np.zeros(6),
+        dev_d_state=np.zeros(24),
     )
 
 
@@ -110,16 +119,76 @@ def joint_torques_without_assistance(C, W):
         )
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _clip(x, limit):
+    return limit if x > limit else (max(x, -limit))
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def device_derivatives(y, command_phi, C, W):
+    """Actuator and interface of each actuated joint (φ-frame); W.phi must be fresh.
+
+    Per joint, with u = clip(command, ±τ_max):
+      torque tracking, second order:  v̇ = ω²(u − τ_a) − 2ζω·v,   τ̇_a = clip(v, ±τ̇_max)
+        (v stops integrating beyond the rate limit: no wind-up; τ_a does not grow beyond τ_max);
+      actuator output (reflected inertia J, angle θ_a relative like the joint angle φ):
+        J·θ̈_a = clip(τ_a, ±τ_max) − F_c·tanh(θ̇_a/ω_ε) − b·θ̇_a − τ_s
+      series interface (cuffs, straps): τ_s = k·(θ_a − φ) + d·(θ̇_a − φ̇), applied to the joint.
+    The reaction of J on the proximal segment's own rotation is left out (J ≪ the segments').
+    Leaves τ_s in W.dev_delivered, clip(τ_a) in W.dev_motor and the 24 rates in W.dev_d_state.
+    """
+    for j in range(6):
+        if C.dev_active[j] == 0.0:
+            W.dev_motor[j] = 0.0
+            W.dev_delivered[j] = 0.0
+            for k in range(4):
+                W.dev_d_state[6 * k + j] = 0.0
+            continue
+        tau = y[ID_TORQUE + j]
+        v = y[ID_TORQUE_RATE + j]
+        theta = y[ID_ANGLE + j]
+        omega_a = y[ID_ANGLE_RATE + j]
+        w = C.dev_omega[j]
+        tau_max = C.dev_tau_max[j]
+        rate_max = C.dev_rate_max[j]
+        u = _clip(command_phi[j], tau_max)
+        dv = w * w * (u - tau) - 2.0 * C.dev_zeta[j] * w * v
+        if (v >= rate_max and dv > 0.0) or (v <= -rate_max and dv < 0.0):
+            dv = 0.0
+        dtau = _clip(v, rate_max)
+        if (tau >= tau_max and dtau > 0.0) or (tau <= -tau_max and dtau < 0.0):
+            dtau = 0.0
+        motor = _clip(tau, tau_max)
+        delivered = C.dev_k[j] * (theta - W.phi[j]) + C.dev_d[j] * (omega_a - W.phi_rate[j])
+        friction = C.dev_fc[j] * math.tanh(omega_a / C.dev_v_eps[j]) + C.dev_fv[j] * omega_a
+        W.dev_motor[j] = motor
+        W.dev_delivered[j] = delivered
+        W.dev_d_state[j] = dtau
+        W.dev_d_state[6 + j] = dv
+        W.dev_d_state[12 + j] = omega_a
+        W.dev_d_state[18 + j] = (motor - friction - delivered) / C.dev_inertia[j]
+
+
 @numba.njit(cache=True, error_model="numpy")
 def derivatives(y, z, stim, assist_phi, C, W, dy):
-    """ẏ for state y with held stimulation (14,), assistance torque (6, φ-frame) and modes z."""
+    """ẏ for state y with held stimulation (14,), assistance torque (6, φ-frame) and modes z.
+
+    Without a device (C.dev_on 0) the assistance is applied to the joints as it is; with one
+    it is the actuators' command and the joints receive the interface torques
+    (``device_derivatives``), whose states follow NY in y.
+    """
     q = y[IQ : IQ + NQ]
     qd = y[IQD : IQD + NQ]
     muscle_state(y, C, W)
     joint_torques_without_assistance(C, W)
     mass_matrix_and_forces(q, qd, C, W.pos, W.vel, W.jac, W.bias, W.coef, W.M, W.rhs)
-    for j in range(6):
-        W.tau[j] = W.torque[j] + assist_phi[j]
+    if C.dev_on != 0.0:
+        device_derivatives(y, assist_phi, C, W)
+        for j in range(6):
+            W.tau[j] = W.torque[j] + W.dev_delivered[j]
+    else:
+        for j in range(6):
+            W.tau[j] = W.torque[j] + assist_phi[j]
     add_joint_torques(W.tau, W.rhs)
     for leg in range(2):
         b = LEG_BASE[leg]
@@ -156,4 +225,7 @@ def derivatives(y, z, stim, assist_phi, C, W, dy):
         dy[IACT + i] = (stim[i] - y[IACT + i]) / C.tau_act
     for leg in range(2):
         dy[ILOAD + leg] = (q[LEG_BASE[leg] + 1] - y[ILOAD + leg]) / C.tau_load
+    if C.dev_on != 0.0:
+        for i in range(24):
+            dy[ID_TORQUE + i] = W.dev_d_state[i]
     return NY

@@ -11,32 +11,45 @@ import numba
 import numpy as np
 
 from .dynamics import derivatives
-from .state import IACT, ILCE, IQ, IQD, NQ, NY
-from .stiff_jacobian import stiff_jacobian
+from .state import (
+    IACT,
+    ID_ANGLE,
+    ID_ANGLE_RATE,
+    ID_TORQUE,
+    ID_TORQUE_RATE,
+    ILCE,
+    IQ,
+    IQD,
+    NQ,
+    NY,
+)
+from .stiff_jacobian import device_blocks, stiff_jacobian
 
 INTEGRATOR_CODES = {"rk4": 0, "ros2w": 1}
 
 StageBuffers = namedtuple("StageBuffers", "k1 k2 k3 k4 y_stage")
 
 
-def make_stage_buffers() -> StageBuffers:
-    return StageBuffers(*(np.zeros(NY) for _ in range(5)))
+def make_stage_buffers(ny: int = NY) -> StageBuffers:
+    """Stage arrays for a state of ``ny`` components (NY, or NY_DEVICE with a device)."""
+    return StageBuffers(*(np.zeros(ny) for _ in range(5)))
 
 
 @numba.njit(cache=True, error_model="numpy")
 def rk4_step(y, z, stim, assist_phi, dt, C, W, S):
     """Advance y in place by dt with classical RK4."""
+    n = y.shape[0]
     derivatives(y, z, stim, assist_phi, C, W, S.k1)
-    for i in range(NY):
+    for i in range(n):
         S.y_stage[i] = y[i] + 0.5 * dt * S.k1[i]
     derivatives(S.y_stage, z, stim, assist_phi, C, W, S.k2)
-    for i in range(NY):
+    for i in range(n):
         S.y_stage[i] = y[i] + 0.5 * dt * S.k2[i]
     derivatives(S.y_stage, z, stim, assist_phi, C, W, S.k3)
-    for i in range(NY):
+    for i in range(n):
         S.y_stage[i] = y[i] + dt * S.k3[i]
     derivatives(S.y_stage, z, stim, assist_phi, C, W, S.k4)
-    for i in range(NY):
+    for i in range(n):
         y[i] += dt / 6.0 * (S.k1[i] + 2.0 * S.k2[i] + 2.0 * S.k3[i] + S.k4[i])
 
 
@@ -49,18 +62,32 @@ def rk4_step(y, z, stim, assist_phi, dt, C, W, S):
 # closer to the converged gait than 1 + 1/√2). W is the stiff-force Jacobian of
 # ``stiff_jacobian``; for the mechanical block (q, v) the system is reduced to one NQ×NQ solve:
 #   (M − γhD − γ²h²K)·k_v = M·r_v + γh·K·r_q,   k_q = r_q + γh·k_v.
+# With a device, each actuator's two pairs (τ_a, v) and (θ_a, θ̇_a) are linear second-order
+# systems ẋ₁ = x₂, ẋ₂ = a·x₁ + b·x₂ + …; W holds their exact 2×2 blocks (``dev_ab``), the
+# interface coupling to the joint is in K and D (``stiff_jacobian``).
 ROS2_GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
 
-WBuffers = namedtuple("WBuffers", "k1 k2 y_stage f K D ce_diag A A_rhs Mn r err_scale piv kv")
+WBuffers = namedtuple("WBuffers", "k1 k2 y_stage f K D ce_diag A A_rhs Mn r err_scale piv kv dev_ab")
 
 
-def make_w_buffers() -> WBuffers:
+def make_w_buffers(ny: int = NY) -> WBuffers:
+    """W-method arrays for a state of ``ny`` components (NY, or NY_DEVICE with a device)."""
     return WBuffers(
-        k1=np.zeros(NY), k2=np.zeros(NY), y_stage=np.zeros(NY), f=np.zeros(NY),
+        k1=np.zeros(ny), k2=np.zeros(ny), y_stage=np.zeros(ny), f=np.zeros(ny),
         K=np.zeros((NQ, NQ)), D=np.zeros((NQ, NQ)), ce_diag=np.zeros(14),
-        A=np.zeros((NQ, NQ)), A_rhs=np.zeros(NQ), Mn=np.zeros((NQ, NQ)), r=np.zeros(NY),
-        err_scale=np.zeros(NY), piv=np.zeros(NQ, dtype=np.int64), kv=np.zeros(NQ),
+        A=np.zeros((NQ, NQ)), A_rhs=np.zeros(NQ), Mn=np.zeros((NQ, NQ)), r=np.zeros(ny),
+        err_scale=np.zeros(ny), piv=np.zeros(NQ, dtype=np.int64), kv=np.zeros(NQ),
+        dev_ab=np.zeros((2, 6, 2)),  # [torque pair, angle pair][joint][a, b]
     )
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _solve_pair(r, i1, i2, a, b, g, out_k):
+    """(I − g·[[0, 1], [a, b]])·k = r for the components i1, i2."""
+    det = 1.0 - g * b - g * g * a
+    k2 = (r[i2] + g * a * r[i1]) / det
+    out_k[i2] = k2
+    out_k[i1] = r[i1] + g * k2
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -126,32 +153,39 @@ def _w_solve(r, h, B, out_k):
         out_k[ILCE + i] = r[ILCE + i] / (1.0 - g * B.ce_diag[i])
     for i in range(IACT, NY):
         out_k[i] = r[i]  # activations and load filters: not stiff (λ ≤ 100 s⁻¹)
+    if r.shape[0] > NY:
+        for j in range(6):
+            _solve_pair(r, ID_TORQUE + j, ID_TORQUE_RATE + j, B.dev_ab[0, j, 0], B.dev_ab[0, j, 1], g, out_k)
+            _solve_pair(r, ID_ANGLE + j, ID_ANGLE_RATE + j, B.dev_ab[1, j, 0], B.dev_ab[1, j, 1], g, out_k)
 
 
 @numba.njit(cache=True, error_model="numpy")
 def ros2w_step(y, z, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
     """One ROS2 step of size h from y into y_out; returns the RMS error norm (≤ 1 accepted)."""
+    n = y.shape[0]
     derivatives(y, z, stim, assist_phi, C, W, B.f)
     B.Mn[:, :] = W.M_full
     stiff_jacobian(y, z, C, W, B.K, B.D, B.ce_diag)
+    if n > NY:
+        device_blocks(y, C, B.dev_ab)
     g = ROS2_GAMMA * h
     for i in range(NQ):
         for j in range(NQ):
             B.A[i, j] = B.Mn[i, j] - g * B.D[i, j] - g * g * B.K[i, j]
     lu_factor(B.A, B.piv)
-    for i in range(NY):
+    for i in range(n):
         B.r[i] = h * B.f[i]
     _w_solve(B.r, h, B, B.k1)
-    for i in range(NY):
+    for i in range(n):
         B.y_stage[i] = y[i] + B.k1[i]
     derivatives(B.y_stage, z, stim, assist_phi, C, W, B.f)
-    for i in range(NY):
+    for i in range(n):
         B.r[i] = h * B.f[i] - 2.0 * B.k1[i]
     _w_solve(B.r, h, B, B.k2)
     acc = 0.0
-    for i in range(NY):
+    for i in range(n):
         y_out[i] = y[i] + 1.5 * B.k1[i] + 0.5 * B.k2[i]
         scale = atol_scale * B.err_scale[i] + rtol * max(abs(y[i]), abs(y_out[i]))
         e = 0.5 * (B.k1[i] + B.k2[i]) / scale
         acc += e * e
-    return math.sqrt(acc / NY)
+    return math.sqrt(acc / n)

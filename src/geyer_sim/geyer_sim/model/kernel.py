@@ -25,6 +25,8 @@ from .reflexes import leg_stimulation, update_reflex_memories
 from .state import (
     IA_HAT,
     IACT,
+    ID_ANGLE,
+    ID_ANGLE_RATE,
     ILCE,
     ILOAD,
     IQ,
@@ -75,7 +77,15 @@ R_VCE = R_LCE + 14
 R_FORCE = R_VCE + 14
 R_MET = R_FORCE + 14
 R_LOAD = R_MET + 14  # 2 load signals (filtered sheet compression / ΔTh_ref)
-N_COLUMNS = R_LOAD + 2
+# Device (φ-frame, zero without a device except R_DEV_REQUEST = R_ASSIST). With a device,
+# R_ASSIST is the torque the interface delivers to the joint.
+R_DEV_REQUEST = R_LOAD + 2  # 6 the controller's command as the walker received it
+R_DEV_COMMAND = R_DEV_REQUEST + 6  # 6 the command reaching the actuator (after the bus)
+R_DEV_MOTOR = R_DEV_COMMAND + 6  # 6 actuator torque (within its limit)
+R_DEV_ANGLE = R_DEV_MOTOR + 6  # 6 actuator output angle θ_a
+R_DEV_RATE = R_DEV_ANGLE + 6  # 6 its rate
+R_DEV_DEFLECTION = R_DEV_RATE + 6  # 6 interface deflection θ_a − φ
+N_COLUMNS = R_DEV_DEFLECTION + 6
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -128,7 +138,7 @@ def update_contacts(y, z, C, W):
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def fall_cause(y, C, W):
-    for i in range(NY):
+    for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
             return FALL_NON_FINITE
     if y[IQ + IY_HIP] - ground_height(y[IQ + IX_HIP], C) < C.min_hip_height:
@@ -185,6 +195,18 @@ def write_row(y, z, assist_phi, t, met_power, C, W, S, row):
         row[R_MET + i] = met_power[i]
     for leg in range(2):
         row[R_LOAD + leg] = max(y[ILOAD + leg], 0.0) / C.d_ref
+    # assist_phi: [0:6] the actuator command (the applied torque without a device), [6:12]
+    # the controller's request before the command path
+    device = y.shape[0] > NY
+    for j in range(6):
+        row[R_DEV_REQUEST + j] = assist_phi[6 + j]
+        row[R_DEV_COMMAND + j] = assist_phi[j] if device else 0.0
+        row[R_DEV_MOTOR + j] = W.dev_motor[j]
+        row[R_DEV_ANGLE + j] = y[ID_ANGLE + j] if device else 0.0
+        row[R_DEV_RATE + j] = y[ID_ANGLE_RATE + j] if device else 0.0
+        row[R_DEV_DEFLECTION + j] = y[ID_ANGLE + j] - W.phi[j] if device else 0.0
+        if device:
+            row[R_ASSIST + j] = W.dev_delivered[j]
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -254,7 +276,7 @@ def _ticks_adaptive_loop(
     fce = np.empty(14)
     fl = np.empty(14)
     lnorm = np.empty(14)
-    y_try = np.empty(NY)
+    y_try = np.empty(y.shape[0])
     z_try = np.empty(z.shape[0])
     n_rows = 0
     T = C.dt

@@ -21,6 +21,8 @@ import numpy as np
 from . import context, kernel
 from .body import N_LEG_POINTS, leg_points
 from .constants import ModelConstants, build_constants
+from .device import DeviceSpec
+from .device_io import DeviceIO
 from .dynamics import make_workspace
 from .integrator import make_stage_buffers, make_w_buffers
 from .metabolics import MetabolicMuscleConstants
@@ -30,6 +32,7 @@ from .sensors import JOINT_NAMES, MUSCLE_NAMES, WalkerSensors, seconds_of_ns
 from .state import (
     IA_HAT,
     IACT,
+    ID_ANGLE,
     ILCE,
     ILOAD,
     IQ,
@@ -40,6 +43,7 @@ from .state import (
     N_SIGNALS,
     NQ,
     NY,
+    NY_DEVICE,
     NZ,
 )
 
@@ -91,6 +95,7 @@ class SimulationResult:
     metabolic_energy_j: np.ndarray  # (14,)
     wall_time_s: float
     params: WalkerParameters
+    device: DeviceSpec | None = None
 
     @property
     def time_s(self) -> np.ndarray:
@@ -115,8 +120,40 @@ class SimulationResult:
 
     @property
     def assist_torque_nm(self) -> np.ndarray:
-        """(n, 6) clinical assistance torques applied."""
+        """(n, 6) clinical assistance torques applied to the joints (with a device: delivered
+        by its interfaces)."""
         return -self.column(kernel.R_ASSIST, 6)[:, PHI_TO_JOINT]
+
+    def _clinical(self, start: int) -> np.ndarray:
+        return -self.column(start, 6)[:, PHI_TO_JOINT]
+
+    @property
+    def commanded_torque_nm(self) -> np.ndarray:
+        """(n, 6) clinical: the controller's command as the walker received it."""
+        return self._clinical(kernel.R_DEV_REQUEST)
+
+    @property
+    def device_received_torque_nm(self) -> np.ndarray:
+        """(n, 6) clinical: the command that reached the actuators (after latency and loss)."""
+        return self._clinical(kernel.R_DEV_COMMAND)
+
+    @property
+    def device_actuator_torque_nm(self) -> np.ndarray:
+        return self._clinical(kernel.R_DEV_MOTOR)
+
+    @property
+    def device_actuator_angle_rad(self) -> np.ndarray:
+        """(n, 6) actuator output angle, clinical (as the joint angle when not deflected)."""
+        return CLINICAL_OFFSET_RAD - self.column(kernel.R_DEV_ANGLE, 6)[:, PHI_TO_JOINT]
+
+    @property
+    def device_actuator_velocity_rad_s(self) -> np.ndarray:
+        return self._clinical(kernel.R_DEV_RATE)
+
+    @property
+    def device_deflection_rad(self) -> np.ndarray:
+        """(n, 6) interface deflection, actuator minus joint angle, clinical."""
+        return self._clinical(kernel.R_DEV_DEFLECTION)
 
     @property
     def grf_n(self) -> np.ndarray:
@@ -141,6 +178,7 @@ class Simulation:
         self,
         params: WalkerParameters | None = None,
         *,
+        device: DeviceSpec | None = None,
         record_period_s: float = 1e-3,
         keep_history: bool = True,
     ) -> None:
@@ -148,9 +186,17 @@ class Simulation:
         nothing (``result()`` is then empty; gait events are resolved per ``advance`` call):
         for long-running front ends such as the ROS node, which only need the current state
         (or the rows of one block at a time, :meth:`advance_rows`).
+
+        ``device`` (``device.load_device``): the exoskeleton between the assistance and the
+        joints; None is the ideal device (the torque reaches the joint at once, exactly).
+        Its sensors and command path (:attr:`device_io`) work in control ticks of
+        ``record_period_s``: each :meth:`advance` call is one tick of the command path.
         """
         self.params = params if params is not None else load_parameters()
-        self.constants: ModelConstants = build_constants(self.params)
+        self.device = device
+        self.constants: ModelConstants = build_constants(self.params, device=device)
+        self._ny = NY if device is None else NY_DEVICE
+        self.device_io = None if device is None else DeviceIO(device, record_period_s)
         dt = self.constants.dt
         self.keep_history = keep_history
         self.record_every = max(1, round(record_period_s / dt))
@@ -160,9 +206,9 @@ class Simulation:
             )
         self._adaptive = self.params.integrator == "ros2w"
         self._workspace = make_workspace()
-        self._stages = make_stage_buffers()
-        self._w_buffers = make_w_buffers()
-        self._w_buffers.err_scale[:] = error_scales()
+        self._stages = make_stage_buffers(self._ny)
+        self._w_buffers = make_w_buffers(self._ny)
+        self._w_buffers.err_scale[:] = error_scales(self._ny)
         self._tolerance = float(self.params["integration.tolerance"])
         self._event_step_s = float(self.params["integration.event_step_s"])
         self.step_stats = np.zeros(3, dtype=np.int64)  # ros2w: accepted, error-rejected, event-rejected
@@ -183,14 +229,17 @@ class Simulation:
     def reset(self) -> None:
         """Back to Geyer's initial state (reference §5), empty history and zero delays."""
         C = self.constants
-        self.y = initial_state(self.params, C)
+        self.y = initial_state(self.params, C, self._ny)
+        if self.device_io is not None:
+            self.device_io.reset()
         self.z = np.zeros(NZ)
         self._buffer = np.zeros((N_SIGNALS, C.buf_len))
         self._delayed = np.zeros(N_SIGNALS)
         self._counters = np.zeros(1, dtype=np.int64)
         self._energy_j = np.zeros(14)
         self._stance_delayed = np.zeros(2)
-        self._assist_phi = np.zeros(6)
+        # [0:6] the actuator command (the applied torque without a device), [6:12] the request
+        self._assist_phi = np.zeros(12)
         self._h_state = np.array([self.constants.dt * 0.1])
         self._power = np.zeros(14)
         self._last_row = np.zeros(kernel.N_COLUMNS)
@@ -267,7 +316,12 @@ class Simulation:
         if assist_torque_nm is None:
             self._assist_phi[:] = 0.0
         else:
-            self._assist_phi[:] = clinical_to_phi_torque(assist_torque_nm)
+            request = clinical_to_phi_torque(assist_torque_nm)
+            self._assist_phi[6:] = request
+            if self.device_io is None:
+                self._assist_phi[:6] = request
+            else:  # one control tick of the command path (latency, packet loss)
+                self._assist_phi[:6] = clinical_to_phi_torque(self.device_io.command(assist_torque_nm))
         t0 = time.perf_counter()
         advance = context.advance_adaptive if self._adaptive else context.advance_fixed
         _, n_rows, cause = advance(self._context, n_steps, rows)
@@ -337,6 +391,11 @@ class Simulation:
         way, so their times do not depend on ``assist``.
         """
         end_steps = self._counters[0] + round(duration_s / self.constants.dt)
+        device_ticks = self.device_io is not None and assist is not None
+        if device_ticks and abs(control_period_s - self.device_io.period_s) > 1e-12:
+            raise ParameterError(
+                f"device: the control period {control_period_s:g} s must equal the record period "
+                f"{self.device_io.period_s:g} s (the device's sensors and bus run per tick)")
         period_s = control_period_s if assist is not None else max(control_period_s, 0.1)
         period_steps = max(1, round(period_s / self.constants.dt))
         last_report = time.perf_counter()
@@ -344,7 +403,8 @@ class Simulation:
         while self._counters[0] < end_steps and not self.fallen:
             steps = min(period_steps, end_steps - self._counters[0])
             if assist is not None:
-                torque = np.asarray(assist(self.sensors()), dtype=float)
+                torque = np.asarray(assist(self.device_sensors() if device_ticks else self.sensors()),
+                                    dtype=float)
                 if torque.shape != (6,):
                     raise ValueError(f"assist must return 6 torques (JOINT_NAMES), got shape {torque.shape}")
                 torque = np.where(np.isfinite(torque), torque, 0.0)
@@ -370,6 +430,7 @@ class Simulation:
             metabolic_energy_j=self._energy_j.copy(),
             wall_time_s=self._wall_s,
             params=self.params,
+            device=self.device,
         )
 
     # ---- observation ---------------------------------------------------------------------
@@ -398,6 +459,15 @@ class Simulation:
             trunk_pitch_rad=0.5 * math.pi - float(self.y[IQ + IA_HAT]),
             trunk_pitch_rate_rad_s=-float(self.y[IQD + IA_HAT]),
         )
+
+    def device_sensors(self) -> WalkerSensors:
+        """What the device's controller sees now (``device_io.DeviceIO.measure``); one call
+        per control tick (delays and noise advance with each call). Without a device:
+        :meth:`sensors`."""
+        if self.device_io is None:
+            return self.sensors()
+        delivered = -self._last_row[kernel.R_ASSIST : kernel.R_ASSIST + 6][PHI_TO_JOINT]
+        return self.device_io.measure(self.sensors(), delivered)
 
     def muscle_state(self) -> dict[str, np.ndarray]:
         """Per-muscle state now, MUSCLE_NAMES order (SI units)."""
@@ -453,23 +523,27 @@ def body_points_of(q: np.ndarray, C: ModelConstants) -> dict[str, tuple[float, f
     return out
 
 
-def error_scales() -> np.ndarray:
-    """Per-component magnitudes of the adaptive error norm (m, rad, m/s, rad/s, m, 1, m)."""
-    scale = np.ones(NY)
+def error_scales(ny: int = NY) -> np.ndarray:
+    """Per-component magnitudes of the adaptive error norm (m, rad, m/s, rad/s, m, 1, m;
+    device: N·m, N·m/s, rad, rad/s)."""
+    scale = np.ones(ny)
     for b in LEG_BASE:
         scale[IQ + b + 1] = 0.01  # sheet compression ~ 5 mm
         scale[IQD + b + 1] = 0.1
     scale[ILCE : ILCE + 14] = 0.1
     scale[IACT : IACT + 14] = 1.0
     scale[ILOAD : ILOAD + 2] = 0.01
+    if ny > NY:
+        scale[NY + 6 : NY + 12] = 100.0  # the internal torque rates
     return scale
 
 
-def initial_state(params: WalkerParameters, C: ModelConstants) -> np.ndarray:
+def initial_state(params: WalkerParameters, C: ModelConstants, ny: int = NY) -> np.ndarray:
     """Geyer's initial condition (CI/initState, reference §5).
 
     Left ball at (0, 0) with the left foot horizontal; joint angles from the parameters; every
     point moves forward at ``forward_velocity_m_s``; A = A0; l_CE = l_MTU(φ0) − l_slack.
+    With a device (``ny`` = NY_DEVICE): no torque, actuators at the joint angles (no deflection).
     """
     rad = math.radians
     p = params
@@ -480,7 +554,7 @@ def initial_state(params: WalkerParameters, C: ModelConstants) -> np.ndarray:
             rad(p[ia + "right_ankle_deg"]), rad(p[ia + "right_knee_deg"]), rad(p[ia + "right_hip_deg"]),
         ]
     )
-    y = np.zeros(NY)
+    y = np.zeros(ny)
     q = y[IQ : IQ + NQ]
     foot_l = 0.0
     shank_l = foot_l + phi[0]
@@ -503,6 +577,8 @@ def initial_state(params: WalkerParameters, C: ModelConstants) -> np.ndarray:
         leg_mtu_lengths(phi[3 * leg : 3 * leg + 3], C, l_mtu[7 * leg : 7 * leg + 7])
     y[ILCE : ILCE + 14] = l_mtu - np.tile(C.l_slack, 2)
     y[IACT : IACT + 14] = C.a0
+    if ny > NY:
+        y[ID_ANGLE : ID_ANGLE + 6] = phi  # the segments start at rest relative to each other
     return y
 
 

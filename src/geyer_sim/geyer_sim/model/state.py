@@ -48,3 +48,13 @@ N_SIG_PER_LEG = 11
 SIG_THETA = 2 * N_SIG_PER_LEG
 SIG_THETA_RATE = SIG_THETA + 1
 N_SIGNALS = SIG_THETA_RATE + 1
+
+# Device states (``device.py``), appended after NY only when a device file is given, so the
+# ideal device keeps today's state vector (and its numbers) exactly. Per joint, φ-frame,
+# order of ``body.joint_angles`` (ankle, knee, hip per leg):
+ID_TORQUE = NY  # 6 actuator torques τ_a (N·m)
+ID_TORQUE_RATE = ID_TORQUE + 6  # 6 internal rates of the second-order tracking (N·m/s)
+ID_ANGLE = ID_TORQUE_RATE + 6  # 6 actuator output angles θ_a (rad, φ-frame)
+ID_ANGLE_RATE = ID_ANGLE + 6  # 6 their rates (rad/s)
+N_DEVICE_STATES = 24
+NY_DEVICE = NY + N_DEVICE_STATES

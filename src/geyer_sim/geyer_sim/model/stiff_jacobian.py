@@ -23,6 +23,7 @@ from .muscles import muscle_force_and_velocity
 from .state import (
     IA_HAT,
     IACT,
+    ID_ANGLE_RATE,
     ILCE,
     IQ,
     IQD,
@@ -127,6 +128,10 @@ def stiff_jacobian(y, z, C, W, K, D, ce_diag):
         sg = 1.0 if dxs > 0.0 else (-1.0 if dxs < 0.0 else 0.0)
         K[b + 1, b + 1] += -C.k_sheet * (1.0 + sg * rate / C.v_sheet)
         D[b + 1, b + 1] += -C.k_sheet * abs(dxs) / C.v_sheet
+        if C.dev_on != 0.0:  # device interface τ_s = k·(θ_a − φ) + d·(θ̇_a − φ̇) on each joint
+            _add_joint_terms(K, D, b + 2, b + 3, 1.0, -1.0, -C.dev_k[j], -C.dev_d[j])
+            _add_joint_terms(K, D, b + 2, b, 1.0, -1.0, -C.dev_k[j + 1], -C.dev_d[j + 1])
+            _add_joint_terms(K, D, IA_HAT, b, 1.0, -1.0, -C.dev_k[j + 2], -C.dev_d[j + 2])
     for i in range(14):
         m = i % 7
         l_ce = y[ILCE + i]
@@ -134,3 +139,19 @@ def stiff_jacobian(y, z, C, W, K, D, ce_diag):
         _, v1 = muscle_force_and_velocity(l_ce + step, W.l_mtu[i], y[IACT + i], m, C)
         ce_diag[i] = (v1 - W.v_ce[i]) / step  # W holds derivatives(y)
     return NQ
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def device_blocks(y, C, out_ab):
+    """(a, b) of the two linear pairs of each actuator (``dynamics.device_derivatives``):
+    torque tracking v̇ = −ω²·τ_a − 2ζω·v + …, output θ̈_a = −k/J·θ_a − c/J·θ̇_a + … with
+    c = d + b_visc + F_c·∂tanh(θ̇_a/ω_ε)/∂θ̇_a (the local slope of the smoothed friction)."""
+    for j in range(6):
+        w = C.dev_omega[j]
+        out_ab[0, j, 0] = -w * w
+        out_ab[0, j, 1] = -2.0 * C.dev_zeta[j] * w
+        inv_j = 1.0 / C.dev_inertia[j]
+        t = math.tanh(y[ID_ANGLE_RATE + j] / C.dev_v_eps[j]) if C.dev_v_eps[j] > 0.0 else 0.0
+        slope = C.dev_fc[j] * (1.0 - t * t) / C.dev_v_eps[j] if C.dev_v_eps[j] > 0.0 else 0.0
+        out_ab[1, j, 0] = -C.dev_k[j] * inv_j
+        out_ab[1, j, 1] = -(C.dev_d[j] + C.dev_fv[j] + slope) * inv_j

@@ -1,0 +1,238 @@
+"""The exoskeleton between the controller and the joint: a validated device description.
+
+A device file (YAML, ``--device FILE``; shipped ones in ``geyer_sim/devices/``) describes,
+per actuated joint, the actuator and the physical interface, the masses the device adds
+to the body, the sensors a controller reads and the command path (``docs/devices.md``):
+
+    name: my_ankle_exo
+    seed: 1                        # noise and packet loss (numpy.random.Generator)
+    joints:                        # "ankle" = both legs; "left_ankle" = one joint
+      ankle:
+        bandwidth_hz: 15.0         # second-order torque tracking, natural frequency
+        damping_ratio: 0.7
+        max_torque_nm: 80.0
+        max_torque_rate_nm_s: 3000.0
+        coulomb_friction_nm: 0.5   # reflected to the joint, acts on the actuator's motion
+        viscous_friction_nm_s_per_rad: 0.05
+        reflected_inertia_kg_m2: 0.01
+        interface_stiffness_nm_per_rad: 500.0   # cuffs and straps, in series
+        interface_damping_nm_s_per_rad: 2.0
+    masses:                        # leg segments: on each leg; trunk (= pelvis): once
+      - {segment: shank, mass_kg: 0.6, position_m: 0.2}   # 0.2 m below the knee
+    sensors:
+      encoder: {resolution_rad: 0.0015, velocity_noise_rad_s: 0.01, delay_s: 0.001}
+      imu: {pitch_noise_rad: 0.005, pitch_bias_rad: 0.01, rate_noise_rad_s: 0.02,
+            rate_bias_rad_s: 0.0, delay_s: 0.002}
+      foot_switch: {threshold_n: 50.0, force_noise_n: 5.0, delay_s: 0.005}
+      torque_sensor: {noise_nm: 0.2, delay_s: 0.001}
+    command: {latency_s: 0.002, packet_loss: 0.01}
+
+Every key is validated: an unknown key, a wrong type or a value outside its range raises
+``ParameterError`` naming the key and the allowed range (as ``parameters.py``).
+
+The physics (actuator, interface, masses) goes into the compiled core
+(``constants.build_constants``, ``dynamics.device_derivatives``); the sensors and the
+command path are applied outside it, once per control tick (``device_io.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .parameters import ParameterError
+from .sensors import JOINT_NAMES
+
+#: Joint kinds a device file may actuate; "ankle" means both ankles.
+JOINT_KINDS = ("hip", "knee", "ankle")
+#: Segments that may carry device masses. Leg segments: position along the segment from its
+#: proximal joint (thigh: below the hip, shank: below the knee, foot: forward of the ankle
+#: towards the ball, negative towards the heel); trunk (alias pelvis): above the hip along
+#: the trunk axis.
+SEGMENTS = ("trunk", "pelvis", "thigh", "shank", "foot")
+SHIPPED = ("hip_exo", "ankle_exo", "ankle_emulator")
+
+# key: (low, high) closed ranges; broad on purpose (reject nonsense, not experiments)
+_ACTUATOR_KEYS: dict[str, tuple[float, float]] = {
+    "bandwidth_hz": (0.1, 500.0),
+    "damping_ratio": (0.05, 5.0),
+    "max_torque_nm": (0.0, 1000.0),
+    "max_torque_rate_nm_s": (1.0, 1e6),
+    "coulomb_friction_nm": (0.0, 50.0),
+    "viscous_friction_nm_s_per_rad": (0.0, 50.0),
+    "reflected_inertia_kg_m2": (1e-5, 10.0),
+    "interface_stiffness_nm_per_rad": (1.0, 1e6),
+    "interface_damping_nm_s_per_rad": (0.0, 1e4),
+}
+_ACTUATOR_DEFAULTS = {"coulomb_friction_nm": 0.0, "viscous_friction_nm_s_per_rad": 0.0,
+                      "interface_damping_nm_s_per_rad": 0.0}
+_MASS_KEYS: dict[str, tuple[float, float]] = {
+    "mass_kg": (0.0, 50.0),
+    "position_m": (-1.0, 1.0),
+    "inertia_kg_m2": (0.0, 5.0),
+}
+_SENSOR_KEYS: dict[str, dict[str, tuple[float, float]]] = {
+    "encoder": {"resolution_rad": (0.0, 0.5), "velocity_noise_rad_s": (0.0, 100.0), "delay_s": (0.0, 0.5)},
+    "imu": {"pitch_noise_rad": (0.0, 1.0), "pitch_bias_rad": (-1.0, 1.0), "rate_noise_rad_s": (0.0, 100.0),
+            "rate_bias_rad_s": (-10.0, 10.0), "delay_s": (0.0, 0.5)},
+    "foot_switch": {"threshold_n": (0.0, 5000.0), "force_noise_n": (0.0, 1000.0), "delay_s": (0.0, 0.5)},
+    "torque_sensor": {"noise_nm": (0.0, 100.0), "delay_s": (0.0, 0.5)},
+}
+_COMMAND_KEYS: dict[str, tuple[float, float]] = {"latency_s": (0.0, 0.5), "packet_loss": (0.0, 1.0)}
+_TOP_KEYS = ("name", "description", "sources", "seed", "joints", "masses", "sensors", "command")
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """One actuated joint: torque tracking, friction, reflected inertia, series interface."""
+
+    bandwidth_hz: float
+    damping_ratio: float
+    max_torque_nm: float
+    max_torque_rate_nm_s: float
+    coulomb_friction_nm: float
+    viscous_friction_nm_s_per_rad: float
+    reflected_inertia_kg_m2: float
+    interface_stiffness_nm_per_rad: float
+    interface_damping_nm_s_per_rad: float
+
+
+@dataclass(frozen=True)
+class DeviceMass:
+    segment: str  # trunk, thigh, shank, foot (pelvis is stored as trunk)
+    mass_kg: float
+    position_m: float
+    inertia_kg_m2: float = 0.0
+
+
+@dataclass(frozen=True)
+class DeviceSpec:
+    """A validated device file. ``actuators`` maps JOINT_NAMES entries to their actuator."""
+
+    name: str
+    seed: int
+    actuators: Mapping[str, Actuator] = field(default_factory=dict)
+    masses: tuple[DeviceMass, ...] = ()
+    sensors: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+    command: Mapping[str, float] = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def added_mass_kg(self) -> float:
+        """Mass the device adds to the body (leg segments count twice: both legs)."""
+        return sum(m.mass_kg * (1 if m.segment == "trunk" else 2) for m in self.masses)
+
+    def without_actuators(self) -> DeviceSpec:
+        """The same masses without actuators, sensors or command path (an unpowered,
+        perfectly transparent device: only its mass remains)."""
+        return replace(self, name=self.name + " (mass only)", actuators={}, sensors={}, command={})
+
+    def with_seed(self, seed: int) -> DeviceSpec:
+        return replace(self, seed=int(seed))
+
+
+def _number(value: Any, key: str, low: float, high: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f"{key}: got {value!r} ({type(value).__name__}), allowed: a number in "
+                             f"[{low:g}, {high:g}]")
+    value = float(value)
+    if not math.isfinite(value) or not (low <= value <= high):
+        raise ParameterError(f"{key}: got {value:g}, allowed: a number in [{low:g}, {high:g}]")
+    return value
+
+
+def _mapping(value: Any, key: str) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise ParameterError(f"{key}: got {value!r}, allowed: a mapping")
+    return value
+
+
+def _unknown(tree: Mapping[str, Any], allowed: Any, prefix: str) -> None:
+    for key in tree:
+        if key not in allowed:
+            raise ParameterError(f"{prefix}{key}: unknown key, allowed: {', '.join(allowed)}")
+
+
+def _actuator(tree: Any, prefix: str) -> Actuator:
+    tree = _mapping(tree, prefix.rstrip("."))
+    _unknown(tree, _ACTUATOR_KEYS, prefix)
+    values = {}
+    for key, (low, high) in _ACTUATOR_KEYS.items():
+        if key not in tree and key not in _ACTUATOR_DEFAULTS:
+            raise ParameterError(f"{prefix}{key}: missing, allowed: a number in [{low:g}, {high:g}]")
+        values[key] = _number(tree.get(key, _ACTUATOR_DEFAULTS.get(key)), prefix + key, low, high)
+    return Actuator(**values)
+
+
+def device_from_tree(tree: Mapping[str, Any], source: str = "") -> DeviceSpec:
+    """Validate a parsed device file (see the module docstring for its keys)."""
+    tree = _mapping(tree, "device file")
+    _unknown(tree, _TOP_KEYS, "")
+    seed = tree.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise ParameterError(f"seed: got {seed!r}, allowed: an integer in [0, 2^63)")
+    actuators: dict[str, Actuator] = {}
+    for joint, spec in _mapping(tree.get("joints") or {}, "joints").items():
+        names = [f"{side}_{joint}" for side in ("left", "right")] if joint in JOINT_KINDS else [joint]
+        if not all(n in JOINT_NAMES for n in names):
+            raise ParameterError(f"joints.{joint}: unknown joint, allowed: "
+                                 f"{', '.join(JOINT_KINDS + JOINT_NAMES)}")
+        actuator = _actuator(spec, f"joints.{joint}.")
+        for n in names:
+            if n in actuators:
+                raise ParameterError(f"joints.{joint}: {n} is given twice")
+            actuators[n] = actuator
+    masses = []
+    raw_masses = tree.get("masses") or []
+    if not isinstance(raw_masses, list):
+        raise ParameterError(f"masses: got {raw_masses!r}, allowed: a list of mappings")
+    for i, item in enumerate(raw_masses):
+        prefix = f"masses[{i}]."
+        item = _mapping(item, prefix.rstrip("."))
+        _unknown(item, ("segment", *_MASS_KEYS), prefix)
+        segment = item.get("segment")
+        if segment not in SEGMENTS:
+            raise ParameterError(f"{prefix}segment: got {segment!r}, allowed: one of {', '.join(SEGMENTS)}")
+        values = {}
+        for key, (low, high) in _MASS_KEYS.items():
+            if key not in item and key != "inertia_kg_m2":
+                raise ParameterError(f"{prefix}{key}: missing, allowed: a number in [{low:g}, {high:g}]")
+            values[key] = _number(item.get(key, 0.0), prefix + key, low, high)
+        masses.append(DeviceMass("trunk" if segment == "pelvis" else segment, **values))
+    sensors: dict[str, dict[str, float]] = {}
+    raw_sensors = _mapping(tree.get("sensors") or {}, "sensors")
+    _unknown(raw_sensors, _SENSOR_KEYS, "sensors.")
+    for kind, spec in raw_sensors.items():
+        keys = _SENSOR_KEYS[kind]
+        spec = _mapping(spec or {}, f"sensors.{kind}")
+        _unknown(spec, keys, f"sensors.{kind}.")
+        sensors[kind] = {k: _number(v, f"sensors.{kind}.{k}", *keys[k]) for k, v in spec.items()}
+    raw_command = _mapping(tree.get("command") or {}, "command")
+    _unknown(raw_command, _COMMAND_KEYS, "command.")
+    command = {k: _number(v, f"command.{k}", *_COMMAND_KEYS[k]) for k, v in raw_command.items()}
+    name = str(tree.get("name", Path(source).stem if source else "device"))
+    return DeviceSpec(name, seed, actuators, tuple(masses), sensors, command, source)
+
+
+def load_device(source: str | Path) -> DeviceSpec:
+    """A device file, or the name of a shipped one (``hip_exo``, ``ankle_exo``,
+    ``ankle_emulator``)."""
+    if isinstance(source, str) and source in SHIPPED:
+        text = resources.files("geyer_sim").joinpath(f"devices/{source}.yaml").read_text()
+        origin = f"geyer_sim/devices/{source}.yaml"
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise ParameterError(f"device file not found: {path} (or a shipped device: {', '.join(SHIPPED)})")
+        text, origin = path.read_text(), str(path)
+    try:
+        tree = yaml.safe_load(text) or {}
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"device file {origin}: not valid YAML ({exc})") from None
+    return device_from_tree(tree, origin)
