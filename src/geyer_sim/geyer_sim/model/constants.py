@@ -117,6 +117,13 @@ def _body_with_device(body: dict[str, float], device: DeviceSpec | None, sheet_f
     return b
 
 
+def natural_frequency_rad_s(bandwidth_hz: float, damping_ratio: float) -> float:
+    """ω_n of the second-order tracking ω²/(s² + 2ζωs + ω²) whose −3 dB bandwidth is
+    ``bandwidth_hz``: ω_b = ω_n·√(1 − 2ζ² + √(4ζ⁴ − 4ζ² + 2)) (ω_b = ω_n at ζ = 1/√2)."""
+    z2 = damping_ratio * damping_ratio
+    return 2.0 * math.pi * bandwidth_hz / math.sqrt(1.0 - 2.0 * z2 + math.sqrt(4.0 * z2 * z2 - 4.0 * z2 + 2.0))
+
+
 def _device_arrays(device: DeviceSpec | None) -> dict[str, object]:
     """The actuator constants per joint (φ order); all zero without actuators."""
     names = ["dev_active", "dev_omega", "dev_zeta", "dev_tau_max", "dev_rate_max", "dev_fc", "dev_fv", "dev_v_eps", "dev_inertia", "dev_k", "dev_d"]
@@ -126,7 +133,7 @@ def _device_arrays(device: DeviceSpec | None) -> dict[str, object]:
     for joint, a in actuators.items():
         j = _PHI_OF_JOINT[joint]
         arrays["dev_active"][j] = 1.0
-        arrays["dev_omega"][j] = 2.0 * math.pi * a.bandwidth_hz
+        arrays["dev_omega"][j] = natural_frequency_rad_s(a.bandwidth_hz, a.damping_ratio)
         arrays["dev_zeta"][j] = a.damping_ratio
         arrays["dev_tau_max"][j] = a.max_torque_nm
         arrays["dev_rate_max"][j] = a.max_torque_rate_nm_s

@@ -8,7 +8,7 @@ to the body, the sensors a controller reads and the command path (``docs/devices
     seed: 1                        # noise and packet loss (numpy.random.Generator)
     joints:                        # "ankle" = both legs; "left_ankle" = one joint
       ankle:
-        bandwidth_hz: 15.0         # second-order torque tracking, natural frequency
+        bandwidth_hz: 15.0         # second-order torque tracking: its −3 dB bandwidth
         damping_ratio: 0.7
         max_torque_nm: 80.0
         max_torque_rate_nm_s: 3000.0
