@@ -10,6 +10,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/GaitPhase.msg"
   "msg/MuscleStates.msg"
   "msg/WalkerStatus.msg"
+  "msg/DeviceState.msg"
   DEPENDENCIES std_msgs
 )
 

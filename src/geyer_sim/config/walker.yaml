@@ -21,3 +21,4 @@
     wait_for_subscribers: 0        # before the first tick, wait for this many subscribers per state topic
     record: ""                     # rosbag2 bag directory the walker writes its topics and the assistance into (must not exist); "" = none
     record_compression: zstd       # zstd | lz4 | none, chunk compression of the record bag
+    device_file: ""                # device (exoskeleton) YAML or hip_exo, ankle_exo, ankle_emulator; "" = the ideal device

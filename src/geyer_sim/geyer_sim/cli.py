@@ -219,6 +219,12 @@ def _json_value(value: Any) -> Any:
     return value
 
 
+def add_device_option(p: Any) -> None:
+    p.add_argument("--device", default=None, metavar="FILE|NAME",
+                   help="device (exoskeleton) between controller and joints: a YAML file or a shipped "
+                        "one (hip_exo, ankle_exo, ankle_emulator); default: the ideal device")
+
+
 # ---- simulate --------------------------------------------------------------------------
 def add_simulate_parser(subparsers: Any) -> None:
     p = subparsers.add_parser(
@@ -243,6 +249,7 @@ def add_simulate_parser(subparsers: Any) -> None:
                    help="assistance controller: afo, time_profile or package.module:ClassName")
     p.add_argument("--controller-param", action="append", default=[], metavar="KEY=VALUE",
                    help="controller parameter override (repeatable)")
+    add_device_option(p)
     p.add_argument("--summary", type=Path, default=None, metavar="FILE.json",
                    help="write the summary as JSON")
     p.add_argument("--plots", type=Path, default=None, metavar="DIR",
@@ -256,6 +263,7 @@ def add_simulate_parser(subparsers: Any) -> None:
 
 def _prepare_simulate(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
     """Validate the inputs and build (params, controller, hook, simulation); CliError if bad."""
+    from geyer_sim.model.device import load_device
     from geyer_sim.model.parameters import load_parameters
     from geyer_sim.model.simulation import Simulation
 
@@ -271,7 +279,8 @@ def _prepare_simulate(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
                 parse_assignment(t, "--controller-param") for t in args.controller_param
             )
             controller, hook = _load_controller(args.controller, controller_params)
-        sim = Simulation(params)
+        device = None if args.device is None else load_device(args.device)
+        sim = Simulation(params, device=device)
     except CliError:
         raise
     except ValueError as exc:  # ParameterError and the controllers' validation errors
@@ -306,7 +315,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         "set": list(args.set),
         "terrain": args.terrain or str(params["terrain.kind"]),
         "requested_duration_s": args.duration,
+        "device": args.device,
     }
+    if sim.device is not None:
+        from geyer_sim.analysis.gait import device_summary
+
+        summary["device"] = device_summary(result, sim.device)
     if controller is not None:
         summary["controller"] = {
             "name": args.controller,

@@ -102,6 +102,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     data = _read(args.bag, args)
     baseline = _read(args.baseline, args, "--baseline: ") if args.baseline is not None else None
     report = write_report(data, args.out, baseline)
+    _device_report(args, data, report)
     g = report["walk"]["gait"]
     print(f"{args.bag}: speed {g['mean_speed_mps']} m/s, stride {g['stride_time_s']} s, "
           f"CoT {g['metabolic_cost_of_transport_j_per_kg_m']} J/(kg·m), fell: {g['fell']}")
@@ -112,6 +113,29 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     for name in ("summary.json", "report.md", "report.html", *report["figures"]):
         print(f"wrote: {args.out / name}")
     return EXIT_OK
+
+
+def _device_report(args: argparse.Namespace, data: Any, report: dict[str, Any]) -> None:
+    """With ``/walker/device/state`` in the bag: the device figure and its metrics in summary.json."""
+    import json
+
+    from .analysis.device_report import (
+        device_figure,
+        device_metrics,
+        read_device_series,
+    )
+    from .analysis.gait_cycle import stance_edges_s
+
+    series = read_device_series(args.bag, getattr(args, "namespace", None) or "walker")
+    if series is None:
+        return
+    strikes = tuple(list(stance_edges_s(data.time_s, data.stance[:, leg])[0]) for leg in range(2))
+    report["device"] = device_metrics(series, strikes)
+    report["figures"].append(device_figure(series, strikes, args.out / "device_torque.png").name)
+    (args.out / "summary.json").write_text(json.dumps(report, indent=2, allow_nan=False) + "\n")
+    for name, m in report["device"].items():
+        print(f"  device {name}: tracking error RMS {m['tracking_error_rms_nm']:.2f} N·m, interface loss "
+              f"{m['interface_loss_per_stride_j']} J/stride, delivered net work {m['delivered_net_work_j']:.1f} J")
 
 
 # ---- animate -----------------------------------------------------------------------------

@@ -67,6 +67,9 @@ def add_compare_parser(subparsers: Any) -> None:
                    help="flat, step:HEIGHT_M@X_M or slope:DEG@X_M")
     p.add_argument("--integrator", default=None, metavar="NAME", help="integration.integrator")
     p.add_argument("--dt", type=float, default=None, metavar="SECONDS", help="integration.dt_s")
+    from .cli import add_device_option
+
+    add_device_option(p)  # the assisted walk wears it; the baseline walks without a device
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help=f"write {JSON_NAME} and {FIGURE_NAME} into DIR")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -115,6 +118,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         "terrain": args.terrain or str(params["terrain.kind"]),
         "requested_duration_s": args.duration,
         "window_start_s": args.window_start,
+        "device": args.device,
     }
     report["controller"] = {
         "name": args.controller,

@@ -44,6 +44,8 @@ STOP_WAIT_S = (5.0, 3.0)  # after SIGINT, after SIGTERM; then SIGKILL
 RECORDER_GRACE_S = 0.5  # after the walker ended, before the recorder is stopped
 RECORDERS = ("walker", "node")
 PR_SET_PDEATHSIG = 1
+#: what a controller reads; with a device, remapped to the device's measurements
+DEVICE_REMAPPED_TOPICS = ("joint_states", "grf/left", "grf/right", "gait_phase")
 
 
 class LaunchError(ValueError):
@@ -68,6 +70,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
                         help="the walker waits for the controller's answer at every tick")
     parser.add_argument("--rtf", type=float, default=1.0, metavar="X",
                         help="real-time factor; 0 = as fast as possible (default 1)")
+    parser.add_argument("--device", default=None, metavar="FILE|NAME",
+                        help="device (exoskeleton) file or a shipped one (hip_exo, ankle_exo, "
+                             "ankle_emulator); the controller then reads the device's measurements "
+                             "(/walker/device/...) instead of the ground truth")
     parser.add_argument("--param", action="append", default=[], metavar="KEY:=VALUE",
                         help="walker node parameter, e.g. on_fall:=reset (repeatable)")
     parser.add_argument("--progress-period", type=float, default=2.0, metavar="S",
@@ -161,6 +167,16 @@ def plan(args: argparse.Namespace) -> list[Child]:
         children.append(Child("recorder", [
             py, "-m", "geyer_sim.nodes.recorder", "--ros-args", "-p", f"bag:={args.record}",
         ]))
+    device_file = None
+    if getattr(args, "device", None):
+        from .model.device import SHIPPED, load_device
+        from .model.parameters import ParameterError
+
+        try:
+            load_device(args.device)  # bad values fail here, naming the key and range
+        except ParameterError as exc:
+            raise LaunchError(f"--device: {exc}") from None
+        device_file = args.device if args.device in SHIPPED else str(Path(args.device).resolve())
     source_id = None
     if args.controller is not None:
         try:
@@ -172,6 +188,9 @@ def plan(args: argparse.Namespace) -> list[Child]:
         ctrl = [py, "-m", "assist_controllers.nodes.controller", "--controller", args.controller]
         params = [_ros_param(p, "--controller-param") for p in args.controller_param]
         ctrl += ["--ros-args", *[x for p in params for x in ("-p", p)]]
+        if device_file is not None:  # a remap: the controller reads what the device measures
+            ctrl += [x for t in DEVICE_REMAPPED_TOPICS
+                     for x in ("-r", f"/walker/{t}:=/walker/device/{t}")]
         children.append(Child(source_id, ctrl))
     walker = [py, "-m", "geyer_sim.nodes.walker", "--ros-args",
               "-p", f"real_time_factor:={float(args.rtf)}", "-p", f"duration:={float(args.duration)}"]
@@ -181,6 +200,8 @@ def plan(args: argparse.Namespace) -> list[Child]:
         walker += ["-p", f"record:={args.record.resolve()}"]
     if args.lockstep:
         walker += ["-p", "lockstep:=true", "-p", f"lockstep_sources:=['{source_id}']"]
+    if device_file is not None:
+        walker += ["-p", f"device_file:={device_file}"]
     for p in args.param:
         walker += ["-p", _ros_param(p, "--param")]
     children.append(Child("walker", walker))

@@ -1,5 +1,5 @@
 """``ros2 launch geyer_sim walker.launch.py [controller:=afo] [lockstep:=true] [record:=DIR]
-[recorder:=walker|node] [duration:=20.0] [rtf:=1.0] [params_file:=paper] [walker_params:=FILE] [controller_params:=FILE]``:
+[recorder:=walker|node] [duration:=20.0] [rtf:=1.0] [params_file:=paper] [device:=ankle_exo] [walker_params:=FILE] [controller_params:=FILE]``:
 the equivalent of ``geyer-sim launch``.
 
 Starts the walker (namespace ``walker``, parameters from ``config/walker.yaml``, then the
@@ -81,6 +81,12 @@ def _nodes(context, *args, **kwargs):
               "duration": _non_negative("duration", get("duration"))}
     if get("params_file"):
         params["params_file"] = get("params_file")
+    device = get("device")
+    if device:
+        from geyer_sim.model.device import SHIPPED, load_device
+
+        load_device(device)  # ParameterError names the key and its range
+        params["device_file"] = device if device in SHIPPED else os.path.abspath(os.path.expanduser(device))
     walker_files = _params_file("walker_params", get("walker_params"))
     controller_files = _params_file("controller_params", get("controller_params"))
     if controller_files and not controller:
@@ -101,9 +107,12 @@ def _nodes(context, *args, **kwargs):
         from assist_controllers.lib.registry import get_controller_class
 
         source_id = get_controller_class(controller).source_id
+        # with a device the controller reads the device's measurements (a remap)
+        remaps = [(f"/walker/{t}", f"/walker/device/{t}")
+                  for t in ("joint_states", "grf/left", "grf/right", "gait_phase")] if device else []
         actions.append(Node(package="assist_controllers", executable="controller", name=source_id,
                             arguments=["--controller", controller], parameters=controller_files,
-                            output="screen"))
+                            remappings=remaps, output="screen"))
         if lockstep:
             params.update(lockstep=True, lockstep_sources=[source_id])
     config = os.path.join(get_package_share_directory("geyer_sim"), "config", "walker.yaml")
@@ -134,6 +143,9 @@ def generate_launch_description():
                               description="real-time factor; 0 = as fast as possible"),
         DeclareLaunchArgument("params_file", default_value="",
                               description="model parameter file (YAML) or variant: simulink, paper"),
+        DeclareLaunchArgument("device", default_value="",
+                              description="device (exoskeleton) file or hip_exo, ankle_exo, ankle_emulator; "
+                                          "the controller then reads /walker/device/..."),
         DeclareLaunchArgument("walker_params", default_value="",
                               description="extra ROS parameter file for the walker node (e.g. on_fall, terrain)"),
         DeclareLaunchArgument("controller_params", default_value="",

@@ -252,3 +252,16 @@ def assistance_summary(
             "net_work_j": number(_trapezoid(power, t)),
         }
     return {"window_s": [number(t[0]), number(t[-1])] if len(t) else None, "joints": joints}
+
+
+def device_summary(result: Any, device: Any, start_after_s: float = 5.0) -> dict[str, Any]:
+    """The device of a headless walk: its added mass and, per actuated joint, tracking,
+    work and interface loss (``analysis.device_report.device_metrics``) from ``start_after_s``."""
+    from .device_report import device_metrics, device_series_of_result
+
+    series = device_series_of_result(result)
+    return {
+        "name": device.name,
+        "added_mass_kg": number(device.added_mass_kg),
+        "joints": {} if series is None else device_metrics(series, result.events.heel_strike_s, start_after_s),
+    }

@@ -12,8 +12,8 @@ joints:
     damping_ratio: 0.7                      # own estimate
     max_torque_nm: 60.0                     # own estimate: autonomous ankle exos deliver ≈ 0.5-0.8 N·m/kg peaks
     max_torque_rate_nm_s: 1200.0            # own estimate: 60 N·m in 50 ms (push-off rises over ≈ 0.2 s)
-    coulomb_friction_nm: 1.0                # own estimate: geared drive, not fully backdrivable
-    viscous_friction_nm_s_per_rad: 0.2      # own estimate
+    coulomb_friction_nm: 0.5                # own estimate: geared drive; with 1.0 N·m (and 0.2 viscous) the
+    viscous_friction_nm_s_per_rad: 0.05     # walker falls at 4.2 s even unpowered (docs/devices.md)
     reflected_inertia_kg_m2: 0.005          # own estimate: rotor ≈ 5e-6 kg·m² × (30:1)²
     interface_stiffness_nm_per_rad: 400.0   # own estimate: shin cuff + footplate, ≈ 8° at 60 N·m
     interface_damping_nm_s_per_rad: 3.0     # own estimate (interface mode ζ ≈ 1 with the inertia)

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..model import kernel
 from ..model.constants import TERRAIN_CODES
+from ..model.sensors import WalkerSensors, seconds_of_ns
 from ..model.simulation import CLINICAL_OFFSET_RAD, PHI_TO_JOINT, Simulation
 from ..model.state import IA_HAT, IX_HIP, NQ
 from ..model.terrain import ground_height_at
@@ -59,6 +60,14 @@ def _tick_vector_layout() -> tuple[dict[str, slice], np.ndarray, np.ndarray, np.
         ("fiber_velocity", kernel.R_VCE), ("force", kernel.R_FORCE), ("metabolic_power", kernel.R_MET),
     ):
         part(name, start + np.arange(14))
+    # device (zero without one, except commanded = applied), clinical, JOINT_NAMES order
+    part("device_commanded", kernel.R_DEV_REQUEST + PHI_TO_JOINT, -1.0)
+    part("device_received", kernel.R_DEV_COMMAND + PHI_TO_JOINT, -1.0)
+    part("device_actuator", kernel.R_DEV_MOTOR + PHI_TO_JOINT, -1.0)
+    part("device_delivered", kernel.R_ASSIST + PHI_TO_JOINT, -1.0)
+    part("device_angle", kernel.R_DEV_ANGLE + PHI_TO_JOINT, -1.0, CLINICAL_OFFSET_RAD)
+    part("device_velocity", kernel.R_DEV_RATE + PHI_TO_JOINT, -1.0)
+    part("device_deflection", kernel.R_DEV_DEFLECTION + PHI_TO_JOINT, -1.0)
     part("hip_x", kernel.R_Q + IX_HIP)
     part("body_coordinates", kernel.R_Q + np.arange(NQ))  # q of the core (markers)
     segments, at = {}, 0
@@ -137,6 +146,37 @@ class TickState:
 
     #: (NQ,) the core's generalized coordinates q (``model.state``; for the stick figure)
     body_coordinates = _segment("body_coordinates")
+    #: (6,) each, clinical, JOINT_NAMES order: the device (``geyer_msgs/DeviceState``); the
+    #: delivered torque is the applied assistance (= commanded without a device)
+    device_commanded_nm = _segment("device_commanded")
+    device_received_nm = _segment("device_received")
+    device_actuator_nm = _segment("device_actuator")
+    device_delivered_nm = _segment("device_delivered")
+    device_angle_rad = _segment("device_angle")
+    device_velocity_rad_s = _segment("device_velocity")
+    device_deflection_rad = _segment("device_deflection")
+
+    def sensors(self) -> WalkerSensors:
+        """The tick as ``WalkerSensors``: exactly what ``Simulation.sensors()`` gives at this
+        tick (the input of the device's sensors, ``DeviceIO.measure``)."""
+        stance = self.stance
+        return WalkerSensors(
+            time_s=seconds_of_ns(self.time_ns),
+            joint_angle_rad=self.joint_angle_rad.copy(),
+            joint_velocity_rad_s=self.joint_velocity_rad_s.copy(),
+            joint_muscle_torque_nm=self.joint_effort_nm.copy(),
+            grf_n=self.grf_n.copy(),
+            stance=stance.copy(),
+            stance_delayed=self.stance_delayed,
+            double_support=bool(stance[0] and stance[1]),
+            heel_strike=self.heel_strike.copy(),
+            toe_off=self.toe_off.copy(),
+            last_heel_strike_s=self.last_heel_strike_s.copy(),
+            last_stride_duration_s=self.last_stride_duration_s.copy(),
+            stride_count=self.stride_count.astype(int),
+            trunk_pitch_rad=self.trunk_pitch_rad,
+            trunk_pitch_rate_rad_s=self.trunk_pitch_rate_rad_s,
+        )
 
     @property
     def grf_point_n(self) -> np.ndarray:

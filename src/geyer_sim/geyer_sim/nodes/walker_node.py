@@ -26,6 +26,14 @@ Publications (QoS in :mod:`geyer_sim.nodes.common`)
                     ``world`` (x forward, y up, z = 0): stick figure (LINE_LIST), GRF
                     arrows from each foot's centre of pressure (1 m per 1000 N), ground.
   ``/clock``        rosgraph_msgs/Clock, every tick (after the state messages).
+With a device (parameter ``device_file``, :mod:`geyer_sim.model.device`), also every tick:
+  ``device/joint_states``, ``device/grf/left``, ``device/grf/right``, ``device/gait_phase``
+                    the device's measurements (``model.device_io``: quantised, noisy,
+                    biased, delayed), same types and layout as the ground-truth topics, so a
+                    controller switches to them with a remap; ``effort`` = the device's
+                    torque sensor (delivered torque), not the muscles'.
+  ``device/state``  geyer_msgs/DeviceState: commanded, received, actuator and delivered
+                    torque, actuator angle and velocity, interface deflection, power.
 Subscription
   ``assist_torque`` geyer_msgs/AssistTorque from any number of sources (see
                     :mod:`geyer_sim.nodes.assist_mixer` for validation, clipping, timeout).
@@ -77,7 +85,13 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from geyer_msgs.msg import AssistTorque, GaitPhase, MuscleStates, WalkerStatus
+from geyer_msgs.msg import (
+    AssistTorque,
+    DeviceState,
+    GaitPhase,
+    MuscleStates,
+    WalkerStatus,
+)
 
 from ..model.sensors import JOINT_NAMES, MUSCLE_NAMES
 from ..model.simulation import body_points_of
@@ -152,6 +166,7 @@ class WalkerConfig:
     wait_for_subscribers: int
     record: str = ""
     record_compression: str = "zstd"
+    device_file: str = ""
 
 
 def build_simulation(cfg: WalkerConfig) -> Any:
@@ -180,8 +195,13 @@ def build_simulation(cfg: WalkerConfig) -> Any:
             f"publish_rate: 1/{cfg.publish_rate_hz:g} Hz = {period:g} s is not a multiple of "
             f"integration.dt_s = {params.dt_s:g} s"
         )
+    device = None
+    if cfg.device_file:
+        from ..model.device import load_device
+
+        device = load_device(cfg.device_file)
     # The node needs only the current state: no recorded history (bounded memory).
-    return Simulation(params, record_period_s=period, keep_history=False)
+    return Simulation(params, device=device, record_period_s=period, keep_history=False)
 
 
 class LoopStats:
@@ -330,6 +350,9 @@ class WalkerNode(Node):
         if record_compression not in COMPRESSIONS:
             raise ValueError(f"record_compression: got {record_compression!r}, allowed: "
                              f"{', '.join(COMPRESSIONS)}")
+        device_file = d("device_file", "", c.string_descriptor(
+            "device (exoskeleton) file (YAML) or a shipped one: hip_exo, ankle_exo, ankle_emulator; "
+            "empty = the ideal device (torque reaches the joint at once, exactly)")).value
         wait_subs = d("wait_for_subscribers", 0, c.int_descriptor(
             "before the first tick, wait until every state topic has this many subscribers "
             "(e.g. a recorder), then 0.5 s more", 0, 100)).value
@@ -345,6 +368,7 @@ class WalkerNode(Node):
             assist_limits_nm=tuple(limits), assist_timeout_s=a_timeout, duration_s=duration,
             on_fall=on_fall, markers_rate_hz=markers, status_rate_hz=status,
             wait_for_subscribers=wait_subs, record=record, record_compression=record_compression,
+            device_file=device_file,
         )
 
     def _on_set_parameters(self, params: list) -> Any:
@@ -365,6 +389,7 @@ class WalkerNode(Node):
         self.pub_muscles = pub(MuscleStates, "muscles", c.STATE_QOS)
         self.pub_status = pub(WalkerStatus, "status", c.STATE_QOS)
         self.pub_markers = pub(MarkerArray, "markers", c.MARKERS_QOS)
+        self.device = None if self.sim.device_io is None else DeviceTopics(self)
         if self.cfg.record:  # the bag gets the received bytes: take them raw
             self.bag = WalkerBag(self.cfg.record, self, self.cfg.record_compression)
             self.sub_assist = self.create_subscription(
@@ -377,6 +402,8 @@ class WalkerNode(Node):
             self._bag_muscles = add(self.pub_muscles, MuscleStates)
             self._bag_status = add(self.pub_status, WalkerStatus)
             self._bag_markers = add(self.pub_markers, MarkerArray)
+            if self.device is not None:
+                self.device.record_into(self.bag)
         else:
             self.sub_assist = self.create_subscription(
                 AssistTorque, "assist_torque", self._on_assist, c.STATE_QOS
@@ -509,6 +536,8 @@ class WalkerNode(Node):
         m.set_stamp("header.stamp", ns)
         self._muscle_numbers.write(v[_MUSCLE_NUMBERS])
         self.pub_muscles.publish(m.data)
+        if self.device is not None:
+            self.device.publish(s)
         self.cdr_clock.set_stamp("clock", ns)
         self.pub_clock.publish(self.cdr_clock.data)
         if self.bag is not None:  # after publishing: the controllers get the state first
@@ -747,6 +776,75 @@ class WalkerNode(Node):
             self._idle(state)  # hold
         return state if self._stop.requested else self._restart()
 
+
+
+class DeviceTopics:
+    """The device's topics of one walker node: its measurements under ``device/`` (same
+    types and layout as the ground truth) and ``device/state``; written into the walker's
+    bag too. ``publish`` is called once per tick, in tick order: it advances the device's
+    sensors (delays, seeded noise) exactly as the headless runner does."""
+
+    def __init__(self, node: WalkerNode) -> None:
+        self.node = node
+        self.io = node.sim.device_io
+        pub = node.create_publisher
+        self.pub_joints = pub(JointState, "device/joint_states", c.STATE_QOS)
+        self.pub_grf = [pub(WrenchStamped, f"device/grf/{side}", c.STATE_QOS) for side in ("left", "right")]
+        self.pub_gait = pub(GaitPhase, "device/gait_phase", c.STATE_QOS)
+        self.pub_state = pub(DeviceState, "device/state", c.STATE_QOS)
+        joints = [j for j in JOINT_NAMES if j in node.sim.device.actuators]
+        self.index = np.array([JOINT_NAMES.index(j) for j in joints], dtype=np.intp)
+        self._joint_names = joints
+        self._bag: WalkerBag | None = None
+
+    def record_into(self, bag: WalkerBag) -> None:
+        self._bag = bag
+        self._topics = [bag.add_publisher(p, t) for p, t in (
+            (self.pub_joints, JointState), (self.pub_grf[0], WrenchStamped), (self.pub_grf[1], WrenchStamped),
+            (self.pub_gait, GaitPhase), (self.pub_state, DeviceState))]
+
+    def publish(self, s: TickState) -> None:
+        m = self.io.measure(s.sensors(), s.device_delivered_nm)
+        stamp = c.stamp_of_ns(s.time_ns)
+        js = JointState(name=[*JOINT_NAMES, TRUNK_JOINT_NAME])
+        js.header.stamp = stamp
+        js.position = [*m.joint_angle_rad.tolist(), m.trunk_pitch_rad]
+        js.velocity = [*m.joint_velocity_rad_s.tolist(), m.trunk_pitch_rate_rad_s]
+        js.effort = [*m.joint_muscle_torque_nm.tolist(), 0.0]
+        grf = []
+        for leg in range(2):
+            w = WrenchStamped()
+            w.header.stamp = stamp
+            w.header.frame_id = "world"
+            w.wrench.force.x, w.wrench.force.y = float(m.grf_n[leg, 0]), float(m.grf_n[leg, 1])
+            grf.append(w)
+        g = GaitPhase()
+        g.header.stamp = stamp
+        g.stance = [bool(x) for x in m.stance]
+        g.stance_delayed = [bool(x) for x in m.stance_delayed]
+        g.double_support = bool(m.double_support)
+        g.heel_strike = [bool(x) for x in m.heel_strike]
+        g.toe_off = [bool(x) for x in m.toe_off]
+        g.last_heel_strike_time = [float(x) for x in m.last_heel_strike_s]
+        g.last_stride_duration = [float(x) for x in m.last_stride_duration_s]
+        g.stride_count = [int(x) for x in m.stride_count]
+        i = self.index
+        state = DeviceState(joint_names=self._joint_names)
+        state.header.stamp = stamp
+        state.commanded_torque = s.device_commanded_nm[i].tolist()
+        state.received_torque = s.device_received_nm[i].tolist()
+        state.actuator_torque = s.device_actuator_nm[i].tolist()
+        state.delivered_torque = s.device_delivered_nm[i].tolist()
+        state.actuator_angle = s.device_angle_rad[i].tolist()
+        state.actuator_velocity = s.device_velocity_rad_s[i].tolist()
+        state.interface_deflection = s.device_deflection_rad[i].tolist()
+        state.mechanical_power = (s.device_delivered_nm[i] * s.joint_velocity_rad_s[i]).tolist()
+        messages = [serialize_message(x) for x in (js, *grf, g, state)]
+        for pub_, data in zip((self.pub_joints, *self.pub_grf, self.pub_gait, self.pub_state), messages, strict=True):
+            pub_.publish(data)
+        if self._bag is not None:
+            for topic, data in zip(self._topics, messages, strict=True):
+                self._bag.write(topic, s.time_ns, data)
 
 
 def run_walker(argv: list[str] | None = None) -> int:

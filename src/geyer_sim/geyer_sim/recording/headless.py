@@ -196,8 +196,12 @@ def record_simulation(
     status_every = max(1, round(rate_hz / status_rate_hz))
     assist = controller_source is not None
     assist_every = max(1, round((controller_period_s or period_s) / period_s))
+    device = getattr(result, "device", None)
     if assist:
-        applied = -rows[:, kernel.R_ASSIST : kernel.R_ASSIST + 6][:, PHI_TO_JOINT]
+        # the controller's answers: with a device its command (before the bus and the
+        # actuator), without one the applied torque, which is the same
+        answer_col = kernel.R_ASSIST if device is None else kernel.R_DEV_REQUEST
+        applied = -rows[:, answer_col : answer_col + 6][:, PHI_TO_JOINT]
         if controller_joints is None:
             used = np.flatnonzero(np.any(applied != 0.0, axis=0))
             controller_joints = tuple(JOINT_NAMES[j] for j in used) or tuple(JOINT_NAMES)
@@ -220,6 +224,12 @@ def record_simulation(
     names = list(topics)
     t_clock, t_joints, t_grf_l, t_grf_r, t_gait, t_muscles, t_status, t_markers = names[:8]
     t_assist = names[8] if assist else None
+    t_device = None
+    if device is not None:  # DeviceState every row, as the walker node publishes it
+        t_device = f"/{namespace.strip('/')}/device/state" if namespace.strip("/") else "/device/state"
+        topics[t_device] = ("geyer_msgs/msg/DeviceState", STATE_QOS)
+        device_joints = [j for j in JOINT_NAMES if j in device.actuators]
+        device_index = np.array([JOINT_NAMES.index(j) for j in device_joints], dtype=np.intp)
 
     replay = _RowReplay(result.events)
     events = EventTracker()
@@ -281,6 +291,19 @@ def record_simulation(
                 "force": s.muscle_force_n.tolist(),
                 "metabolic_power": s.muscle_metabolic_power_w.tolist(),
             })
+            if t_device is not None:
+                i = device_index
+                write(t_device, ns, {
+                    "header": {"stamp": stamp, "frame_id": ""}, "joint_names": device_joints,
+                    "commanded_torque": s.device_commanded_nm[i].tolist(),
+                    "received_torque": s.device_received_nm[i].tolist(),
+                    "actuator_torque": s.device_actuator_nm[i].tolist(),
+                    "delivered_torque": s.device_delivered_nm[i].tolist(),
+                    "actuator_angle": s.device_angle_rad[i].tolist(),
+                    "actuator_velocity": s.device_velocity_rad_s[i].tolist(),
+                    "interface_deflection": s.device_deflection_rad[i].tolist(),
+                    "mechanical_power": (s.device_delivered_nm[i] * s.joint_velocity_rad_s[i]).tolist(),
+                })
             write(t_clock, ns, {"clock": stamp})
 
             if fallen_tick:  # walker_node._on_fall: the fallen state, then its status
