@@ -46,6 +46,9 @@ TICK_NS = 1_000_000
 N_TICKS = round(DURATION_S * 1e9 / TICK_NS) + 1  # states at 0, 1 ms, ..., 12 s
 TOLERANCE = 1e-12  # N·m and rad: "the same numbers", float noise only
 CONTROLLER_PARAMS = {"afo": {"learning_time_s": 7.0}, "time_profile": {}}
+#: the same contract with a device (its seeded sensor noise, delays, bus latency and packet
+#: loss, actuator and interface states): the controller reads /walker/device/... in the graph
+DEVICE_CASES = {"time_profile+ankle_exo": ("time_profile", "ankle_exo")}
 RUN_TIMEOUT_S = 240.0
 
 
@@ -96,12 +99,12 @@ def _run(args: list[str], env: dict[str, str]) -> str:
     return out
 
 
-@pytest.fixture(scope="module", params=sorted(CONTROLLER_PARAMS))
+@pytest.fixture(scope="module", params=[*sorted(CONTROLLER_PARAMS), *sorted(DEVICE_CASES)])
 def runs(request, tmp_path_factory) -> Runs:
     """One lockstep graph run and one ``geyer-sim simulate`` run of the controller."""
-    name = request.param
+    name, device = DEVICE_CASES.get(request.param, (request.param, None))
     params = CONTROLLER_PARAMS[name]
-    tmp = tmp_path_factory.mktemp(f"ros_vs_headless_{name}")
+    tmp = tmp_path_factory.mktemp(f"ros_vs_headless_{request.param.replace('+', '_')}")
     env = ros_env.ros_child_env(root=REPO_ROOT)
     launch = [sys.executable, "-u", "-m", "geyer_sim.launcher", "--controller", name, "--lockstep",
               "--rtf", "0", "--duration", str(DURATION_S), "--record", str(tmp / "ros"),
@@ -112,6 +115,9 @@ def runs(request, tmp_path_factory) -> Runs:
                 "--duration", str(DURATION_S), "--record", str(tmp / "headless")]
     for key, value in params.items():
         simulate += ["--controller-param", f"{key}={value}"]
+    if device is not None:
+        launch += ["--device", device]
+        simulate += ["--device", device]
     launch_out = _run(launch, env)
     _run(simulate, env)
     return Runs(name, _load(tmp / "ros"), _load(tmp / "headless"), launch_out)

@@ -731,8 +731,10 @@ class WalkerNode(Node):
         while not self._stop.requested:
             pubs = self.sub_assist.get_publisher_count()
             subs = min(p.get_subscription_count() for p in state_pubs)
-            lockstep_ok = not self.cfg.lockstep or (
-                pubs >= need_pubs and self.pub_joints.get_subscription_count() >= 1)
+            readers = self.pub_joints.get_subscription_count()  # a controller, or one on the
+            if self.device is not None:  # device's measurements (remapped)
+                readers += self.device.pub_joints.get_subscription_count()
+            lockstep_ok = not self.cfg.lockstep or (pubs >= need_pubs and readers >= 1)
             if lockstep_ok and subs >= self.cfg.wait_for_subscribers:
                 break
             self._spin(SPIN_SLICE_S)
