@@ -329,3 +329,29 @@ def test_bad_device_files_name_the_key_and_range(tree, message) -> None:
 def test_delays_must_be_whole_ticks() -> None:
     with pytest.raises(ParameterError, match=r"command\.latency_s: 0\.0015 s is not a whole number"):
         Simulation(load_parameters(), device=_device(command={"latency_s": 0.0015}))
+
+
+def test_cli_rejects_a_bad_device_file_naming_the_key(tmp_path, capsys) -> None:
+    from geyer_sim import cli
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("joints:\n  hip: {bandwidth_hz: 1000.0}\n")
+    code = cli.main(["simulate", "--device", str(bad), "--duration", "0.1", "--no-progress"])
+    assert code == 2
+    assert "joints.hip.bandwidth_hz: got 1000, allowed: a number in [0.1, 500]" in capsys.readouterr().err
+
+
+def test_simulate_with_a_device_reports_it(tmp_path) -> None:
+    import json
+
+    from geyer_sim import cli
+
+    out = tmp_path / "walk.json"
+    code = cli.main(["simulate", "--device", "ankle_emulator", "--controller", "time_profile",
+                     "--duration", "7", "--summary", str(out), "--no-progress"])
+    assert code == 0
+    summary = json.loads(out.read_text())
+    joints = summary["device"]["joints"]
+    assert set(joints) == {"left_ankle", "right_ankle"}
+    assert summary["device"]["added_mass_kg"] == pytest.approx(2 * 0.85)
+    assert joints["left_ankle"]["commanded_peak_nm"] > 5.0
