@@ -4,7 +4,8 @@ Building a MarkerArray from rclpy objects cost ≈ 200 µs per frame here (4 mar
 ≈ 30 points, every field type-checked and converted at publish): a quarter of the walker's
 publishing time at 30 Hz. The array has one of a few layouts (each GRF arrow drawn or
 deleted, 2–4 ground corners); each layout is built once as a :class:`CdrTemplate` and
-later frames only patch its stamps and coordinates.
+later frames only patch its stamps and coordinates. ROS-free (the templates are encoded by
+:mod:`geyer_sim.recording.cdr_template`): the walker node and the headless recorder share it.
 
 Markers (frame ``world``, x forward, y up, z = 0): id 0 stick figure (LINE_LIST), ids 1
 and 2 the GRF arrows of the left and right foot (ARROW, DELETE when unloaded), id 3 the
@@ -14,11 +15,18 @@ ground (LINE_STRIP). Geometry: :func:`geyer_sim.nodes.tick_state.marker_geometry
 from __future__ import annotations
 
 import numpy as np
-from geometry_msgs.msg import Point
-from visualization_msgs.msg import Marker, MarkerArray
 
-from .cdr_template import CdrTemplate, FieldGroup
-from .tick_state import MARKER_ARROW, MARKER_STYLES, STICK_SEGMENTS, MarkerGeometry
+from ..recording.cdr_template import CdrTemplate, FieldGroup
+from .tick_state import (
+    MARKER_ADD,
+    MARKER_ARROW,
+    MARKER_DELETE,
+    MARKER_STYLES,
+    STICK_SEGMENTS,
+    MarkerGeometry,
+)
+
+MARKER_ARRAY_TYPE = "visualization_msgs/msg/MarkerArray"
 
 N_STICK_POINTS = 2 * len(STICK_SEGMENTS)
 N_MARKERS = len(MARKER_STYLES)
@@ -31,19 +39,19 @@ class _Layout:
         n_points = (N_STICK_POINTS, *(2 if drawn else 0 for drawn in arrows_drawn), n_ground)
         markers = []
         for style, n in zip(MARKER_STYLES, n_points, strict=True):
-            mk = Marker(ns="walker", id=style.id, type=style.type, action=Marker.ADD)
-            if style.type == MARKER_ARROW and n == 0:  # an unloaded foot's arrow
-                mk.action = Marker.DELETE
-            mk.header.frame_id = "world"
-            mk.pose.orientation.w = 1.0
-            mk.scale.x, mk.scale.y, mk.scale.z = style.scale
-            mk.color.r, mk.color.g, mk.color.b, mk.color.a = style.rgba
-            mk.points = [Point() for _ in range(n)]
-            markers.append(mk)
+            deleted = style.type == MARKER_ARROW and n == 0  # an unloaded foot's arrow
+            markers.append({
+                "header": {"frame_id": "world"}, "ns": "walker", "id": style.id, "type": style.type,
+                "action": MARKER_DELETE if deleted else MARKER_ADD,
+                "pose": {"orientation": {"w": 1.0}},
+                "scale": dict(zip("xyz", style.scale, strict=True)),
+                "color": dict(zip("rgba", style.rgba, strict=True)),
+                "points": [{"x": 0.0, "y": 0.0, "z": 0.0} for _ in range(n)],
+            })
         coords = [f"markers[{m}].points[{i}].{axis}"
                   for m, n in enumerate(n_points) for i in range(n) for axis in "xy"]
         stamps = [f"markers[{m}].header.stamp.{part}" for m in range(N_MARKERS) for part in ("sec", "nanosec")]
-        self.template = CdrTemplate(MarkerArray(markers=markers), (*stamps, *coords))
+        self.template = CdrTemplate({"markers": markers}, (*stamps, *coords), MARKER_ARRAY_TYPE)
         self.coordinates: FieldGroup = self.template.group(coords)
         self.stamp_prefixes = [f"markers[{m}].header.stamp" for m in range(N_MARKERS)]
 

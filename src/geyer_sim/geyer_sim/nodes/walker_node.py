@@ -56,7 +56,6 @@ line ``walker-stats {json}`` on stdout gives ticks, real-time factor and per-tic
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import sys
@@ -70,7 +69,7 @@ import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterType, SetParametersResult
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -79,17 +78,14 @@ from visualization_msgs.msg import MarkerArray
 
 from geyer_msgs.msg import AssistTorque, GaitPhase, MuscleStates, WalkerStatus
 
-from ..model.sensors import JOINT_NAMES, MUSCLE_NAMES
 from ..model.simulation import body_points_of
 from ..recording import COMPRESSIONS
 from . import common as c
 from .assist_mixer import AssistMixer
-from .cdr_template import CdrTemplate
 from .core_pipeline import CoreTicks
 from .markers_cdr import MarkerArrayCdr
+from .state_cdr import GAIT_FIELDS, MUSCLE_FIELDS, StateCdr, status_cdr  # noqa: F401 - re-exported
 from .tick_state import (
-    TICK_SEGMENTS,
-    TRUNK_JOINT_NAME,
     StrideSpeed,
     TickState,
     ground_line,
@@ -97,27 +93,6 @@ from .tick_state import (
     terrain_of,
 )
 from .walker_bag import WalkerBag
-
-GAIT_FIELDS = (
-    "stance", "stance_delayed", "double_support", "heel_strike", "toe_off",
-    "last_heel_strike_time", "last_stride_duration", "stride_count",
-)
-MUSCLE_FIELDS = ("stimulation", "activation", "fiber_length", "fiber_velocity", "force", "metabolic_power")
-
-def _contiguous(*names: str) -> slice:
-    """The tick-vector slice spanning the segments ``names`` (which must follow each other)."""
-    parts = [TICK_SEGMENTS[n] for n in names]
-    for before, after in itertools.pairwise(parts):
-        if before.stop != after.start:
-            raise ValueError(f"tick-vector segments {names} do not follow each other")
-    return slice(parts[0].start, parts[-1].stop)
-
-
-_JOINT_NUMBERS = _contiguous("position", "velocity", "effort")
-_GRF_NUMBERS = [slice(TICK_SEGMENTS["grf_foot"].start + 2 * leg, TICK_SEGMENTS["grf_foot"].start + 2 * leg + 2)
-                for leg in range(2)]
-_MUSCLE_NUMBERS = _contiguous(
-    "stimulation", "activation", "fiber_length", "fiber_velocity", "force", "metabolic_power")
 
 STAT_WINDOW = 200_000  # tick lateness samples kept for the percentiles
 SHUTDOWN_CHECK_TICKS = 100  # rclpy.ok() takes the context lock: not at every tick
@@ -384,33 +359,10 @@ class WalkerNode(Node):
         self.create_service(Trigger, "reset", self._srv_reset)
         self.create_service(Trigger, "pause", self._srv_pause)
         self.create_service(Trigger, "resume", self._srv_resume)
-        # 1 kHz state messages: serialized once, numbers patched per tick (cdr_template.py)
-        stamp = ("header.stamp.sec", "header.stamp.nanosec")
-        n_joints = len(JOINT_NAMES) + 1
-        self.cdr_clock = CdrTemplate(Clock(), ("clock.sec", "clock.nanosec"))
-        self.cdr_joints = CdrTemplate(
-            JointState(name=[*JOINT_NAMES, TRUNK_JOINT_NAME], position=[0.0] * n_joints,
-                       velocity=[0.0] * n_joints, effort=[0.0] * n_joints),
-            (*stamp, "position", "velocity", "effort"),
-        )
-        grf = WrenchStamped()
-        grf.header.frame_id = "world"
-        self.cdr_grf = [CdrTemplate(grf, (*stamp, "wrench.force.x", "wrench.force.y")) for _ in range(2)]
-        self.cdr_gait = CdrTemplate(GaitPhase(), (*stamp, *GAIT_FIELDS))
-        zeros = [0.0] * len(MUSCLE_NAMES)
-        self.cdr_muscles = CdrTemplate(
-            MuscleStates(name=list(MUSCLE_NAMES), **{f: zeros for f in MUSCLE_FIELDS}),
-            (*stamp, *MUSCLE_FIELDS),
-        )
-        # one write per message (field order = the tick vector's segment order)
-        self._joints_numbers = self.cdr_joints.group(("position", "velocity", "effort"))
-        self._grf_numbers = [t.group(("wrench.force.x", "wrench.force.y")) for t in self.cdr_grf]
-        self._gait_flags = self.cdr_gait.group(
-            ("stance", "stance_delayed", "double_support", "heel_strike", "toe_off"))
-        self._gait_times = self.cdr_gait.group(("last_heel_strike_time", "last_stride_duration"))
-        self._gait_counts = self.cdr_gait.group(("stride_count",))
-        self._gait_figures_written: Any = None
-        self._muscle_numbers = self.cdr_muscles.group(MUSCLE_FIELDS)
+        # 1 kHz state messages: serialized once, numbers patched per tick (state_cdr.py)
+        self.cdr = StateCdr()
+        self.cdr_joints, self.cdr_grf, self.cdr_gait, self.cdr_muscles, self.cdr_clock = (
+            self.cdr.joints, self.cdr.grf, self.cdr.gait, self.cdr.muscles, self.cdr.clock)
         self.cdr_markers = MarkerArrayCdr(len(ground_line(self._terrain, self.sim.body_points()["hip"][0])))
 
     # ---- callbacks (unpack only) ---------------------------------------------------
@@ -485,34 +437,17 @@ class WalkerNode(Node):
         gait_phase): they answer once the last of those has arrived (node_base), while the
         walker still publishes muscles and /clock. (Measured: joint_states last instead made
         lockstep 1.4-1.6x real time instead of 1.9-2.8x, ``benchmarks/bench_ros.py``.)"""
-        ns, v = s.time_ns, s.vector
-        js = self.cdr_joints
-        js.set_stamp("header.stamp", ns)
-        self._joints_numbers.write(v[_JOINT_NUMBERS])
+        self.cdr.write(s)
+        js, g, m = self.cdr_joints, self.cdr_gait, self.cdr_muscles
         self.pub_joints.publish(js.data)
-        for leg in range(2):
-            t = self.cdr_grf[leg]
-            t.set_stamp("header.stamp", ns)
-            self._grf_numbers[leg].write(v[_GRF_NUMBERS[leg]])
-            self.pub_grf[leg].publish(t.data)
-        g = self.cdr_gait
-        g.set_stamp("header.stamp", ns)
-        stance = s.stance
-        self._gait_flags.write(np.concatenate(
-            (stance, s.stance_delayed, (stance[0] & stance[1],), s.heel_strike, s.toe_off)))
-        if s.last_heel_strike_s is not self._gait_figures_written:  # new arrays only at events
-            self._gait_times.write(np.concatenate((s.last_heel_strike_s, s.last_stride_duration_s)))
-            self._gait_counts.write(s.stride_count)
-            self._gait_figures_written = s.last_heel_strike_s
+        self.pub_grf[0].publish(self.cdr_grf[0].data)
+        self.pub_grf[1].publish(self.cdr_grf[1].data)
         self.pub_gait.publish(g.data)
-        m = self.cdr_muscles
-        m.set_stamp("header.stamp", ns)
-        self._muscle_numbers.write(v[_MUSCLE_NUMBERS])
         self.pub_muscles.publish(m.data)
-        self.cdr_clock.set_stamp("clock", ns)
         self.pub_clock.publish(self.cdr_clock.data)
         if self.bag is not None:  # after publishing: the controllers get the state first
             write = self.bag.write
+            ns = s.time_ns
             write(self._bag_joints, ns, js.data)
             write(self._bag_grf[0], ns, self.cdr_grf[0].data)
             write(self._bag_grf[1], ns, self.cdr_grf[1].data)
@@ -525,24 +460,16 @@ class WalkerNode(Node):
         if wall > wall_prev and s.time_s >= sim_prev:
             self._rtf_recent = (s.time_s - sim_prev) / (wall - wall_prev)
         self._status_prev = (s.time_s, wall)
-        msg = WalkerStatus()
-        msg.header.stamp = c.stamp_of_ns(s.time_ns)
-        msg.sim_time = s.time_s
-        msg.real_time_factor = 0.0 if self.paused else float(self._rtf_recent)
-        msg.paused = self.paused
         fallen = self.ticks.fallen  # the core may have computed ahead of ``s``
-        msg.fallen = fallen
-        msg.fall_cause = self.sim.fall_cause if fallen else ""
-        msg.fall_time = float(self.sim.fall_time_s) if fallen else math.nan
-        msg.distance = float(self.stride.distance(s.hip_x_m))
-        msg.speed = float(self.stride.speed(s.time_s, s.hip_x_m))
         counters = self.mixer.counters
-        msg.assist_accepted = counters.accepted
-        msg.assist_rejected = counters.rejected
-        msg.assist_clipped = counters.clipped
-        msg.lockstep_misses = self.lockstep_misses
-        msg.active_sources = self.mixer.active_sources(s.time_s)
-        data = serialize_message(msg)  # once: the bag holds the bytes sent (padding included)
+        data = status_cdr(  # the encoding of the headless bags (zero padding: the same bytes)
+            s.time_ns, real_time_factor=0.0 if self.paused else float(self._rtf_recent),
+            paused=self.paused, fallen=fallen, fall_cause=self.sim.fall_cause if fallen else "",
+            fall_time_s=float(self.sim.fall_time_s) if fallen else math.nan,
+            distance_m=self.stride.distance(s.hip_x_m), speed_mps=self.stride.speed(s.time_s, s.hip_x_m),
+            accepted=counters.accepted, rejected=counters.rejected, clipped=counters.clipped,
+            lockstep_misses=self.lockstep_misses, active_sources=self.mixer.active_sources(s.time_s),
+        )
         self.pub_status.publish(data)
         if self.bag is not None:
             self.bag.write(self._bag_status, s.time_ns, data)
