@@ -31,7 +31,9 @@ from .cli_bags import (
     add_animate_parser,
     add_record_option,
     check_record_target,
-    record_run,
+    finish_recording,
+    rows_sink,
+    start_recording,
 )
 from .cli_compare import add_compare_parser
 
@@ -284,7 +286,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     params, controller, hook, sim = _prepare_simulate(args)
     check_record_target(args)
-    initial_row = sim.state_row.copy()  # the t = 0 state, first message of a --record bag
+    recorder = start_recording(args, sim, controller)  # --record: the bag is written while walking
     progress = _Progress(
         sim.time_s, args.duration,
         enabled=not args.no_progress and args.duration >= PROGRESS_MIN_DURATION_S,
@@ -293,10 +295,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         if hook is not None:
             result = sim.run(
                 args.duration, assist=hook, control_period_s=controller.control_period_s,
-                progress=progress,
+                progress=progress, on_rows=rows_sink(recorder, sim),
             )
         else:
-            result = sim.run(args.duration, progress=progress)
+            result = sim.run(args.duration, progress=progress, on_rows=rows_sink(recorder, sim))
+    except BaseException:
+        if recorder is not None:
+            recorder.close()  # what was written stays readable
+        raise
     finally:
         progress.close()
 
@@ -329,8 +335,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from geyer_sim.analysis.export import write_timeseries_csv
 
         print(f"csv: {write_timeseries_csv(result, args.csv)}")
-    if args.record is not None:
-        record_run(args, result, initial_row, controller)
+    finish_recording(recorder, result)
     return EXIT_OK
 
 

@@ -42,26 +42,45 @@ def check_record_target(args: argparse.Namespace) -> None:
         raise _cli_error(f"--record: {path} already exists, can't overwrite an existing bag")
 
 
-def record_run(args: argparse.Namespace, result: Any, initial_row: Any, controller: Any) -> None:
-    """Write the headless run as a bag (after ``simulate``); prints the path and cost."""
-    from .recording.headless import record_simulation
+def start_recording(args: argparse.Namespace, sim: Any, controller: Any, path: Path | None = None) -> Any:
+    """A :class:`~geyer_sim.recording.headless.HeadlessRecorder` of the walk ``sim`` is about
+    to run (at its t = 0 state), into ``path`` (default ``--record``); None without ``--record``.
+    Pass ``rows_sink(recorder, sim)`` as ``Simulation.run(on_rows=...)``."""
+    from .recording.headless import HeadlessRecorder
 
+    path = path if path is not None else getattr(args, "record", None)
+    if path is None:
+        return None
     custom = {"geyer_sim.params": str(args.params or "simulink")}
     if controller is not None:
         custom["geyer_sim.controller"] = str(args.controller)
     try:
-        stats = record_simulation(
-            result, args.record, initial_row=initial_row,
+        return HeadlessRecorder(
+            path, sim.params, sim.state_row.copy(),
             controller_source=getattr(controller, "source_id", None) if controller is not None else None,
             controller_joints=tuple(controller.joint_names) if controller is not None else None,
             controller_period_s=controller.control_period_s if controller is not None else None,
-            custom_data=custom,
+            row_period_s=sim.record_every * sim.constants.dt, custom_data=custom,
         )
     except FileExistsError as exc:
         raise _cli_error(f"--record: {exc.strerror}") from None
+
+
+def rows_sink(recorder: Any, sim: Any) -> Any:
+    """``Simulation.run(on_rows=...)`` feeding ``recorder`` (None: no recording)."""
+    if recorder is None:
+        return None
+    return lambda rows: recorder.add_rows(rows, sim.events)
+
+
+def finish_recording(recorder: Any, result: Any) -> None:
+    """Close the bag of a finished run; prints the path and what writing it cost."""
+    if recorder is None:
+        return
+    stats = recorder.finish(result)
     total = sum(stats.message_counts.values())
-    print(f"bag: {stats.path} ({total} messages, {stats.bytes_written / 1e6:.1f} MB, "
-          f"written in {stats.wall_time_s:.1f} s)")
+    print(f"bag: {stats.path} ({total} messages, {stats.bytes_written / 1e6:.1f} MB; "
+          f"writing took {stats.wall_time_s:.1f} s of the run)")
 
 
 # ---- analyze -----------------------------------------------------------------------------

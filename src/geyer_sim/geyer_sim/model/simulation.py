@@ -230,13 +230,15 @@ class Simulation:
 
         Returns the rows recorded in this interval. Does nothing once the walker has fallen.
         """
+        return self._advance(max(0, round(duration_s / self.constants.dt)), assist_torque_nm, self.keep_history)
+
+    def _advance(self, n_steps: int, assist_torque_nm: np.ndarray | None, keep_rows: bool) -> np.ndarray:
+        """``advance`` by ``n_steps`` steps; ``keep_rows``: record the rows even without history."""
         if self.fallen:
             return np.empty((0, kernel.N_COLUMNS))
-        n_steps = max(0, round(duration_s / self.constants.dt))
-        rows = (np.empty((n_steps // self.record_every + 1, kernel.N_COLUMNS)) if self.keep_history
-                else _NO_ROWS)
+        rows = np.empty((n_steps // self.record_every + 1, kernel.N_COLUMNS)) if keep_rows else _NO_ROWS
         rows = rows[: self._integrate(n_steps, assist_torque_nm, rows)]
-        if len(rows):
+        if len(rows) and self.keep_history:
             self._chunks.append(rows)
         return rows
 
@@ -328,8 +330,13 @@ class Simulation:
         assist: AssistFunction | None = None,
         control_period_s: float = 1e-3,
         progress: Callable[[float], None] | None = None,
+        on_rows: Callable[[np.ndarray], None] | None = None,
     ) -> SimulationResult:
         """Simulate ``duration_s`` more seconds (stops early at a fall) and return the record.
+
+        ``on_rows(rows)`` receives the rows recorded by each step of the loop as they come
+        (e.g. a bag written while simulating: ``geyer_sim.recording.headless``); with
+        ``keep_history=False`` they are recorded for it alone and not kept.
 
         With ``assist``, the function is called every ``control_period_s`` with the sensors at
         that tick; its clinical torque (6,) is held over the period (lockstep semantics).
@@ -348,7 +355,10 @@ class Simulation:
                 if torque.shape != (6,):
                     raise ValueError(f"assist must return 6 torques (JOINT_NAMES), got shape {torque.shape}")
                 torque = np.where(np.isfinite(torque), torque, 0.0)
-            self.advance(steps * self.constants.dt, torque)
+            if on_rows is None:
+                self.advance(steps * self.constants.dt, torque)
+            else:
+                on_rows(self._advance(steps, torque, keep_rows=True))
             if progress is not None and time.perf_counter() - last_report > 0.5:
                 progress(self.time_s)
                 last_report = time.perf_counter()

@@ -194,6 +194,7 @@ class EventTracker:
 
     _NO_EVENT = np.zeros(2, dtype=bool)
     _NO_EVENT.flags.writeable = False
+    NO_EVENT = _NO_EVENT  # the flags returned at ticks without events (compare with ``is``)
 
     def __init__(self) -> None:
         self.reset()

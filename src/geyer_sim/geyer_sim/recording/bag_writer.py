@@ -14,6 +14,14 @@ MCAP storage plugin):
 * chunked, zstd/lz4/uncompressed; at close a ``rosbag2`` metadata record
   (``serialized_metadata``), the summary and footer, then ``metadata.yaml``.
 
+Many messages at once: :meth:`BagWriter.write_records` takes a run of framed MCAP message
+records (rows of them built with NumPy by the headless recorder, :class:`RecordRows`) and
+appends them to the open chunk in one call, with the same chunk boundaries, message indexes and
+statistics as one :meth:`BagWriter.write` per message: the file is byte for byte the same
+(``tests/test_recording_rows.py``), at ≈ 0.3 µs per message instead of ≈ 8 µs. (It fills
+the chunk of ``mcap.writer.Writer`` through that class's private attributes: the version of
+``mcap`` is pinned in requirements.txt, and the test compares against the public path.)
+
 Crash safety: the open chunk is finished and the file flushed at least every
 ``flush_period_s`` (by ``write`` and by a background thread while writing
 stalls), so after SIGKILL everything up to the last flush is in the file and
@@ -25,17 +33,22 @@ from __future__ import annotations
 
 import errno
 import os
+import struct
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+from mcap.opcode import Opcode
+from mcap.records import MessageIndex
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
 from .. import __version__
+from .cdr_template import message_encoder
 from .metadata import BagMetadata, TopicRecord, write_metadata
 from .qos import QosProfile, parse_qos_profiles, serialize_qos_profiles
 from .schemas import SCHEMA_ENCODING, full_message_definition
@@ -197,6 +210,10 @@ class BagWriter:
             self._metadata.topics.append(record)
             self._unflushed = True
 
+    def update_custom_data(self, custom_data: dict[str, str]) -> None:
+        """Set ``custom_data`` entries of metadata.yaml (written at close)."""
+        self._metadata.custom_data.update(custom_data)
+
     @property
     def topics(self) -> dict[str, str]:
         """Registered topics: name -> type."""
@@ -248,6 +265,75 @@ class BagWriter:
             self._unflushed = True
             if self._flush_due():
                 self._flush_locked()
+
+    def channel_id(self, topic: str) -> int:
+        """The MCAP channel id of a registered topic."""
+        entry = self._topics.get(topic)
+        if entry is None:
+            raise KeyError(f"unknown topic {topic!r}; call add_topic first")
+        return entry.channel_id
+
+    def write_records(self, data: bytes, lengths: np.ndarray, channels: np.ndarray, times: np.ndarray) -> None:
+        """Write MCAP message records framed by :func:`frame_record` or :class:`RecordRows`
+        (``data``: their bytes one after the other; ``lengths``, ``channels``, ``times``: per
+        record, log time = publish time). The same file as one :meth:`write` per record."""
+        if not len(lengths):
+            return
+        t_min, t_max = int(times.min()), int(times.max())
+        if t_min < 0:
+            raise ValueError(f"timestamp_ns must be >= 0, got {t_min}")
+        with self._locked():
+            self._check_open()
+            self._append_records(data, np.cumsum(lengths), channels, times)
+            self._first_time_ns = t_min if self._first_time_ns is None else min(self._first_time_ns, t_min)
+            self._last_time_ns = t_max if self._last_time_ns is None else max(self._last_time_ns, t_max)
+            counts = np.bincount(channels)
+            for entry in self._topics.values():
+                if entry.channel_id < len(counts):
+                    entry.record.message_count += int(counts[entry.channel_id])
+            self._unflushed = True
+            if self._flush_due():
+                self._flush_locked()
+
+    def _append_records(self, data: bytes, ends: np.ndarray, channels: np.ndarray, times: np.ndarray) -> None:
+        """Append framed message records to the open chunk(s), as ``Writer.add_message`` would
+        one by one: a chunk is finished after the first record that takes it past the chunk
+        size; message indexes and statistics as that method keeps them."""
+        mcap = self._mcap
+        chunk = mcap._Writer__chunk_builder
+        stats = mcap._Writer__statistics
+        chunk_size = mcap._Writer__chunk_size
+        starts = ends - np.diff(ends, prepend=0)
+        i, total = 0, len(ends)
+        while i < total:
+            base = chunk.count
+            over = np.flatnonzero(base + ends[i:] - starts[i] > chunk_size)
+            j = i + (int(over[0]) + 1 if len(over) else total - i)  # records i .. j-1 go here
+            chunk.record_writer._buffer.write(data[int(starts[i]) : int(ends[j - 1])])
+            t = times[i:j]
+            t_min, t_max = int(t.min()), int(t.max())
+            chunk.message_start_time = t_min if chunk.num_messages == 0 else min(chunk.message_start_time, t_min)
+            chunk.message_end_time = max(chunk.message_end_time, t_max)
+            chunk.num_messages += j - i
+            entries = np.empty((j - i, 2), dtype="<u8")
+            entries[:, 0] = t
+            entries[:, 1] = base + starts[i:j] - starts[i]
+            piece = channels[i:j]
+            channel_ids, first = np.unique(piece, return_index=True)
+            for channel in channel_ids[np.argsort(first)].tolist():  # the index order: first use
+                at = piece == channel
+                index = chunk.message_indices.get(channel)
+                if not isinstance(index, _MessageIndexRecords):
+                    index = _MessageIndexRecords(channel, _IndexEntries(index.records if index else ()))
+                    chunk.message_indices[channel] = index
+                index.records.add(entries[at])
+                stats.channel_message_counts[channel] += int(np.count_nonzero(at))
+            stats.message_start_time = t_min if stats.message_count == 0 else min(stats.message_start_time, t_min)
+            stats.message_end_time = max(stats.message_end_time, t_max)
+            stats.message_count += j - i
+            if len(over):
+                mcap._Writer__finalize_chunk()
+            i = j
 
     def write_message(
         self, topic: str, timestamp_ns: int, message: Any, *, publish_time_ns: int | None = None
@@ -388,9 +474,118 @@ class _BusySection:
                 callback()
 
 
+MESSAGE_RECORD = struct.Struct("<BQHIQQ")
+"""MCAP Message record up to its data: opcode, record length, channel id, sequence, log
+time, publish time (31 bytes)."""
+
+
+def frame_record(channel_id: int, time_ns: int, payload: bytes) -> bytes:
+    """One MCAP message record (log time = publish time = ``time_ns``, sequence 0)."""
+    return MESSAGE_RECORD.pack(Opcode.MESSAGE, MESSAGE_RECORD.size - 9 + len(payload), channel_id, 0,
+                               time_ns, time_ns) + payload
+
+
+class RecordRows:
+    """Rows of MCAP message records: per row one record per entry, fixed payload lengths.
+
+    :param writer: the bag (channel ids of the topics).
+    :param entries: (topic, payload template bytes) per record of a row, in write order.
+
+    ``block(n)`` gives n rows holding the templates; write payload numbers through
+    ``payload(block, j)`` ((n, payload length) uint8 views) and the rows' times with
+    ``set_times``; ``records`` turns them into the arguments of :meth:`BagWriter.write_records`.
+    """
+
+    def __init__(self, writer: BagWriter, entries: Sequence[tuple[str, bytes]]) -> None:
+        row = bytearray()
+        slices, lengths, channels, times = [], [], [], []
+        for topic, payload in entries:
+            channel = writer.channel_id(topic)
+            start = len(row)
+            row += frame_record(channel, 0, payload)
+            times.append(start + 15)
+            slices.append(slice(start + MESSAGE_RECORD.size, len(row)))
+            lengths.append(len(row) - start)
+            channels.append(channel)
+        self.template = np.frombuffer(bytes(row), dtype=np.uint8)
+        self.payload_slices = slices
+        self.record_lengths = np.array(lengths, dtype=np.int64)
+        self.channel_ids = np.array(channels, dtype=np.int64)
+        #: byte column of each record's log time (publish time follows it)
+        self.time_columns = times
+
+    def block(self, n: int) -> np.ndarray:
+        return np.tile(self.template, (n, 1))
+
+    def payload(self, block: np.ndarray, j: int) -> np.ndarray:
+        return block[:, self.payload_slices[j]]
+
+    def set_times(self, block: np.ndarray, time_ns: np.ndarray) -> None:
+        """Log time = publish time = ``time_ns`` (n,) for every record of each row."""
+        raw = np.ascontiguousarray(time_ns, dtype="<u8").view(np.uint8).reshape(-1, 8)
+        both = np.concatenate((raw, raw), axis=1)
+        for at in self.time_columns:
+            block[:, at : at + 16] = both
+
+    def records(
+        self, block: np.ndarray, time_ns: np.ndarray, present: np.ndarray | None = None
+    ) -> tuple[bytes, np.ndarray, np.ndarray, np.ndarray]:
+        """(data, lengths, channels, times) of the rows' records in row order: all, or
+        where ``present`` ((n, entries) bool) is true."""
+        n, k = block.shape[0], len(self.channel_ids)
+        lengths = np.tile(self.record_lengths, n)
+        channels = np.tile(self.channel_ids, n)
+        times = np.repeat(np.asarray(time_ns, dtype=np.int64), k)
+        if present is None:
+            return block.tobytes(), lengths, channels, times
+        mask = np.asarray(present, dtype=bool).ravel()
+        data = block.reshape(-1)[np.repeat(mask, lengths)].tobytes()
+        return data, lengths[mask], channels[mask], times[mask]
+
+
+class _IndexEntries:
+    """A message index's (log time, offset) entries: tuples appended one by one (mcap's
+    ``ChunkBuilder``) and (n, 2) arrays added at once, in order."""
+
+    def __init__(self, entries: Sequence[tuple[int, int]] = ()) -> None:
+        self._parts: list[np.ndarray] = []
+        self._pending: list[tuple[int, int]] = list(entries)
+
+    def append(self, entry: tuple[int, int]) -> None:
+        self._pending.append(entry)
+
+    def add(self, entries: np.ndarray) -> None:
+        self._settle()
+        self._parts.append(entries)
+
+    def _settle(self) -> None:
+        if self._pending:
+            self._parts.append(np.array(self._pending, dtype="<u8").reshape(-1, 2))
+            self._pending = []
+
+    def to_bytes(self) -> bytes:
+        self._settle()
+        return b"".join(part.astype("<u8", copy=False).tobytes() for part in self._parts)
+
+    def __len__(self) -> int:
+        return sum(len(p) for p in self._parts) + len(self._pending)
+
+
+class _MessageIndexRecords(MessageIndex):
+    """A chunk's message index written in one call (mcap writes it entry by entry)."""
+
+    def write(self, stream: Any) -> None:
+        stream.start_record(Opcode.MESSAGE_INDEX)
+        stream.write2(self.channel_id)
+        stream.write4(len(self.records) * 16)
+        stream.write(self.records.to_bytes())
+        stream.finish_record()
+
+
 def _make_encoder(type_name: str, schema_text: str) -> Callable[[Any], bytes]:
     """CDR encoder of ``type_name`` from its complete ``ros2msg`` definition (mcap_ros2)."""
+    if schema_text == full_message_definition(type_name):
+        return message_encoder(type_name)  # one per process and type
     from mcap_ros2._dynamic import serialize_dynamic
 
-    encoders = serialize_dynamic(type_name, schema_text)
-    return encoders[type_name]
+    return serialize_dynamic(type_name, schema_text)[type_name]

@@ -1,11 +1,16 @@
-"""A headless run (``SimulationResult``) written as the rosbag2 bag the walker node would give.
+"""A headless walk written as the rosbag2 bag the walker node would give, while it runs.
 
-    from geyer_sim.recording.headless import record_simulation
-    record_simulation(result, "out/walk_bag", controller_source="time_profile")
+    recorder = HeadlessRecorder("out/walk_bag", sim.params, sim.state_row.copy())
+    result = sim.run(30.0, on_rows=lambda rows: recorder.add_rows(rows, sim.events))
+    recorder.finish(result)
 
-``geyer-sim simulate --record DIR`` calls this after the run, so a headless walk and a ROS
-walk recorded with ``ros2 bag record`` (or the project recorder) are read by one analysis
-path (:mod:`geyer_sim.analysis.bag_data`).
+    record_simulation(result, "out/walk_bag")   # the same bag from a finished run
+
+``geyer-sim simulate --record DIR`` (and ``compare --record``) stream the walk into the bag
+as the core produces its rows (``Simulation.run(on_rows=...)``): the recorder holds one
+block of rows (:data:`BLOCK_TICKS`) and the open MCAP chunk, whatever the walk's length.
+A headless walk and a ROS walk recorded by the walker (or ``ros2 bag record``) are read by
+one analysis path (:mod:`geyer_sim.analysis.bag_data`).
 
 Topics (namespace ``walker``; types, QoS, contents and stamps as in
 :mod:`geyer_sim.nodes.walker_node`): ``joint_states``, ``grf/left``,
@@ -15,18 +20,23 @@ every ``round(rate / markers_rate_hz)`` rows (30 Hz → every 33 ms), ``status``
 the duration, or the fallen state after a fall), and ``assist_torque`` (source = the
 controller id) when a controller ran.
 
-Mapping (kept in one place): each row goes through :func:`geyer_sim.nodes.tick_state.tick_state`
-(ROS-free) with a small stand-in for the ``Simulation`` it normally reads, so the field values
-are those the node publishes. The state at t = 0 (the node's first tick) is not a recorded row;
-it is ``Simulation.state_row`` before the run (pass ``initial_row``) or rebuilt from the
-parameters.
+Serialization: the walker node's own (:mod:`geyer_sim.nodes.state_cdr`,
+:mod:`geyer_sim.nodes.markers_cdr`): the same CDR templates, filled here for a block of
+ticks at once (a few NumPy calls per block) and written as whole rows of MCAP records
+(:meth:`BagWriter.write_rows`); so the state messages and markers are byte for byte the
+walker's (``tests/test_ros_vs_headless.py``). Each row goes through
+:func:`geyer_sim.nodes.tick_state.tick_vectors` (ROS-free) and the gait events through
+:class:`~geyer_sim.nodes.tick_state.EventTracker`, as in the node. The state at t = 0 (the
+node's first tick) is not a recorded row; it is ``Simulation.state_row`` before the run
+(``initial_row``).
 
 Times: every message's log time, publish time and ``header.stamp`` are simulation time (the
 node stamps in sim time; a wall-clock ``ros2 bag record`` differs only in log times). An
 AssistTorque answering the state at t_k is stamped t_k; its torque is the one the core applied
 over [t_k, t_k + period), i.e. the ``R_ASSIST`` columns of the row at t_k + period (only the
 controller's joints; the final tick has no answer). Headless-only differences: the status
-``real_time_factor`` is the whole run's, ``assist_rejected``/``assist_clipped``/
+``real_time_factor`` is the run's so far (simulated time over wall time since the recorder
+started; the node's is over the last status period); ``assist_rejected``/``assist_clipped``/
 ``lockstep_misses`` are 0 (the headless safety wrapper clips before the core, no walker mixer).
 """
 
@@ -40,19 +50,22 @@ from typing import Any
 
 import numpy as np
 
+from ..model import kernel
+from ..model.sensors import JOINT_NAMES
+from ..model.simulation import PHI_TO_JOINT, body_points_of
+from ..model.state import NQ
+from ..nodes.markers_cdr import MarkerArrayCdr
+from ..nodes.state_cdr import STATE_MESSAGES, AssistCdr, StateCdr, status_cdr
 from ..nodes.tick_state import (
-    MARKER_ADD,
-    MARKER_ARROW,
-    MARKER_DELETE,
-    MARKER_STYLES,
-    TRUNK_JOINT_NAME,
     EventTracker,
     StrideSpeed,
+    TickState,
+    ground_line,
     marker_geometry,
     terrain_of,
-    tick_state,
+    tick_vectors,
 )
-from .bag_writer import BagWriter
+from .bag_writer import BagWriter, RecordRows, frame_record
 from .qos import QosProfile
 
 DEFAULT_NAMESPACE = "walker"
@@ -62,7 +75,11 @@ ASSIST_TIMEOUT_S = 0.1
 STATE_DEPTH = 1000  # what the walker node offers (geyer_sim.nodes.common.STATE_DEPTH)
 STATE_QOS = QosProfile(history="keep_last", depth=STATE_DEPTH, reliability="reliable", durability="volatile")
 LATEST_QOS = QosProfile(history="keep_last", depth=1, reliability="reliable", durability="volatile")
-# visualization_msgs/Marker constants
+#: walker_topics in order, by their name in the namespace (as in nodes.state_cdr)
+TOPIC_KEYS = ("clock", "joint_states", "grf/left", "grf/right", "gait_phase", "muscles", "status", "markers",
+              "assist_torque")
+BLOCK_TICKS = 200
+"""Rows filled and written at once (≈ 300 KB): NumPy's per-call cost spread over many ticks."""
 
 
 def walker_topics(namespace: str = DEFAULT_NAMESPACE, assist: bool = False) -> dict[str, tuple[str, QosProfile]]:
@@ -83,73 +100,263 @@ def walker_topics(namespace: str = DEFAULT_NAMESPACE, assist: bool = False) -> d
     return topics
 
 
-def stamp_of_ns(time_ns: int) -> dict[str, int]:
-    sec, nanosec = divmod(int(time_ns), 1_000_000_000)
-    return {"sec": sec, "nanosec": nanosec}
-
-
-class _RowReplay:
-    """Stand-in for ``Simulation`` in ``tick_state``: one recorded row and the run's events
-    (``EventTracker`` counts only those up to the row's time)."""
-
-    def __init__(self, events: Any) -> None:
-        self.events = events
-        self.state_row = np.zeros(0)
-        self.time_s = 0.0
-
-    def show(self, row: np.ndarray) -> None:
-        self.state_row = row
-        self.time_s = float(row[0])  # kernel.R_TIME
-
-
-def marker_array(
-    stamp: dict[str, int],
-    points: dict[str, tuple[float, float]],
-    grf_point_n: np.ndarray,
-    terrain: tuple[int, float, float, float],
-) -> dict[str, Any]:
-    """The walker's MarkerArray as a dict: stick figure (id 0), GRF arrows (1, 2), ground (3)."""
-    geometry = marker_geometry(points, grf_point_n, terrain)
-    markers = []
-    for style, xy in zip(MARKER_STYLES, geometry.points_per_marker(), strict=True):
-        deleted = style.type == MARKER_ARROW and not xy  # an unloaded foot's arrow
-        markers.append({
-            "header": {"stamp": stamp, "frame_id": "world"}, "ns": "walker", "id": style.id,
-            "type": style.type, "action": MARKER_DELETE if deleted else MARKER_ADD,
-            "pose": {"orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
-            "scale": dict(zip("xyz", style.scale, strict=True)),
-            "color": dict(zip("rgba", style.rgba, strict=True)),
-            "points": [{"x": float(x), "y": float(y), "z": 0.0} for x, y in xy],
-        })
-    return {"markers": markers}
-
-
-def _status_message(
-    stamp: dict[str, int], s: Any, stride: StrideSpeed, result: Any, rtf: float,
-    fallen: bool, accepted: int, sources: list[str],
-) -> dict[str, Any]:
-    """WalkerStatus of tick state ``s`` (as ``walker_node.publish_status``)."""
-    return {
-        "header": {"stamp": stamp, "frame_id": ""}, "sim_time": s.time_s,
-        "real_time_factor": rtf, "paused": False, "fallen": fallen,
-        "fall_cause": result.fall_cause if fallen else "",
-        "fall_time": float(result.fall_time_s) if fallen else math.nan,
-        "distance": float(stride.distance(s.hip_x_m)),
-        "speed": float(stride.speed(s.time_s, s.hip_x_m)),
-        "assist_accepted": accepted, "assist_rejected": 0, "assist_clipped": 0,
-        "lockstep_misses": 0, "active_sources": sources,
-    }
-
 
 @dataclass
 class RecordStats:
-    """What :func:`record_simulation` wrote and what it cost."""
+    """What a headless recording wrote and what it cost."""
 
     path: str
     message_counts: dict[str, int]
-    wall_time_s: float
+    wall_time_s: float  # spent in the recorder (filling and writing), not in the simulation
     cpu_time_s: float
     bytes_written: int
+
+
+class HeadlessRecorder:
+    """Writes the rows of a headless walk into a bag as they come (see the module docstring).
+
+    :param path: bag directory to create (must not exist: ``FileExistsError``).
+    :param params: the walk's ``WalkerParameters``.
+    :param initial_row: ``Simulation.state_row`` at t = 0 (the first tick).
+    :param controller_source: ``AssistTorque.source`` (e.g. ``"time_profile"``): adds the
+        ``assist_torque`` topic with ``controller_joints`` every ``controller_period_s``
+        (default: the row period).
+    :param row_period_s: period of the rows given to :meth:`add_rows` (``record_period_s``).
+    :param real_time_factor: the status' ``real_time_factor``; None: the run's so far.
+    :param custom_data: added to metadata.yaml next to what the analysis reads back
+        (body mass, parameters variant, integrator, dt, wall time; keys ``geyer_sim.*``).
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        params: Any,
+        initial_row: np.ndarray,
+        *,
+        controller_source: str | None = None,
+        controller_joints: tuple[str, ...] | None = None,
+        controller_period_s: float | None = None,
+        row_period_s: float = 1e-3,
+        real_time_factor: float | None = None,
+        namespace: str = DEFAULT_NAMESPACE,
+        markers_rate_hz: float = MARKERS_RATE_HZ,
+        status_rate_hz: float = STATUS_RATE_HZ,
+        custom_data: dict[str, str] | None = None,
+        compression: str = "zstd",
+    ) -> None:
+        from ..analysis.gait_data import body_mass_of
+        from ..model.constants import build_constants
+
+        self._wall0 = time.perf_counter()
+        self._busy_s, self._cpu_s = 0.0, 0.0
+        rate_hz = 1.0 / row_period_s
+        self._markers_every = max(1, round(rate_hz / markers_rate_hz))
+        self._status_every = max(1, round(rate_hz / status_rate_hz))
+        self._assist = controller_source is not None
+        self._source = controller_source
+        self._assist_every = max(1, round((controller_period_s or row_period_s) / row_period_s))
+        if self._assist:
+            joints = tuple(controller_joints or JOINT_NAMES)
+            self._joint_index = np.array([JOINT_NAMES.index(j) for j in joints])
+        self._rtf = real_time_factor
+        self._constants = build_constants(params)
+        self._terrain = terrain_of(params)
+        self._custom = {
+            "geyer_sim.source": "headless",
+            "geyer_sim.body_mass_kg": f"{body_mass_of(params):.6g}",
+            "geyer_sim.integrator": str(params.integrator),
+            "geyer_sim.dt_s": f"{self._constants.dt:.9g}",
+            "geyer_sim.wall_time_s": "",  # at finish
+            "geyer_sim.duration_s": "",
+            "geyer_sim.gravity_m_s2": f"{float(params['body.gravity_m_s2']):.6g}",
+            **(custom_data or {}),
+        }
+        topics = walker_topics(namespace, self._assist)
+        self._topic = dict(zip(TOPIC_KEYS, topics, strict=False))
+        self.writer = BagWriter(path, compression=compression, custom_data=self._custom,
+                                flush_period_s=None, background_flush=False)
+        try:
+            for name, (type_name, qos) in topics.items():
+                self.writer.add_topic(name, type_name, [qos])
+            self._state = StateCdr()
+            self._markers = MarkerArrayCdr(len(ground_line(self._terrain, float(initial_row[kernel.R_Q]))))
+            entries = [(self._topic[key], self._state.templates[key].data) for key in STATE_MESSAGES]
+            if self._assist:
+                self._assist_cdr = AssistCdr(controller_source, joints)
+                entries.append((self._topic["assist_torque"], self._assist_cdr.template.data))
+            self._rows = RecordRows(self.writer, entries)
+        except BaseException:
+            self.writer.close()
+            raise
+        self._events = EventTracker()
+        self._stride: StrideSpeed | None = None
+        self._accepted = 0
+        self._k = 0  # tick index of the first held row
+        self._held = np.empty((BLOCK_TICKS + 1, kernel.N_COLUMNS))
+        self._held[0] = initial_row
+        self._n_held = 1
+        self._gait_events: Any = None
+
+    # ---- feeding --------------------------------------------------------------------------
+    def add_rows(self, rows: np.ndarray, gait_events: Any) -> None:
+        """The rows the core recorded since the last call (``Simulation.advance``'s return),
+        with ``Simulation.events`` (events up to the last row at least)."""
+        self._gait_events = gait_events
+        rows = np.asarray(rows)
+        while len(rows):
+            take = min(len(rows), len(self._held) - self._n_held)
+            self._held[self._n_held : self._n_held + take] = rows[:take]
+            self._n_held += take
+            rows = rows[take:]
+            if self._n_held == len(self._held):  # all but the last: its successor is not known yet
+                self._process(self._n_held - 1, last=False, result=None)
+
+    def finish(self, result: Any) -> RecordStats:
+        """Write the held rows (the last one as the final tick), close the bag.
+
+        ``result``: the run's ``SimulationResult`` (or anything with ``fell``, ``fall_cause``,
+        ``fall_time_s``, ``wall_time_s`` and ``duration_s``)."""
+        try:
+            if self._gait_events is None:
+                self._gait_events = result.events
+            self._process(self._n_held, last=True, result=result)
+            self._custom["geyer_sim.wall_time_s"] = f"{result.wall_time_s:.6g}"
+            self._custom["geyer_sim.duration_s"] = f"{result.duration_s:.9g}"
+            self.writer.update_custom_data(self._custom)
+            counts = self.writer.message_counts
+        finally:
+            self.writer.close()
+        size = sum(p.stat().st_size for p in self.writer.path.iterdir() if p.is_file())
+        return RecordStats(path=str(self.writer.path), message_counts=counts, wall_time_s=self._busy_s,
+                           cpu_time_s=self._cpu_s, bytes_written=size)
+
+    def close(self) -> None:
+        """Close the bag without the held rows (after an error)."""
+        self.writer.close()
+
+    # ---- one block ------------------------------------------------------------------------
+    def _process(self, m: int, last: bool, result: Any) -> None:
+        """Write the first ``m`` held rows as ticks; the row after them (for the assistance
+        applied after the last of them) is held, unless ``last``."""
+        wall0, cpu0 = time.perf_counter(), time.process_time()
+        rows = self._held[:m]
+        k0 = self._k
+        ticks = k0 + np.arange(m)
+        time_ns = np.rint(rows[:, kernel.R_TIME] * 1e9).astype(np.int64)
+        vectors = tick_vectors(rows)
+        events, tick_events = self._track(rows[:, kernel.R_TIME], m)
+        fallen = last and bool(result.fell)
+        n_state = len(STATE_MESSAGES)
+        block = self._rows.block(m)
+        self._rows.set_times(block, time_ns)
+        payloads = {key: self._rows.payload(block, j) for j, key in enumerate(STATE_MESSAGES)}
+        self._state.write_block(payloads, time_ns, vectors, events)
+        present = np.ones((m, len(self._rows.channel_ids)), dtype=bool)
+        if self._assist:
+            answered = ticks % self._assist_every == 0
+            if last:
+                answered[-1] = False  # the final tick has no answer
+            following = self._held[1 : m + 1] if not last else np.vstack((self._held[1:m], self._held[m - 1 : m]))
+            applied = -following[:, kernel.R_ASSIST : kernel.R_ASSIST + 6][:, PHI_TO_JOINT]
+            self._assist_cdr.write_block(self._rows.payload(block, n_state), time_ns, applied[:, self._joint_index])
+            present[:, -1] = answered
+            accepted_before = self._accepted + np.cumsum(answered) - answered
+            self._accepted += int(answered.sum())
+        else:
+            answered = np.zeros(m, dtype=bool)
+            accepted_before = np.zeros(m, dtype=np.int64)
+        data, lengths, channels, record_times = self._rows.records(block, time_ns, present)
+        # markers and status go after a tick's state messages, before its answer (as in the node)
+        records_before = np.cumsum(n_state + answered) - (n_state + answered)
+        state_bytes = int(self._rows.record_lengths[:n_state].sum())
+        bytes_before = np.arange(m) * state_bytes + (np.cumsum(answered) - answered) * (
+            int(self._rows.record_lengths[-1]) if self._assist else 0)
+        irregular = (ticks % self._markers_every == 0) | (ticks % self._status_every == 0)
+        if last:
+            irregular[-1] = True
+        strikes = {i for i, e in tick_events.items() if e[0].any()}
+        inserted: list[tuple[int, int, str, int, bytes]] = []  # (record, byte position, topic, ns, payload)
+        for i in sorted(strikes.union(np.flatnonzero(irregular).tolist())):
+            k, ns = int(ticks[i]), int(time_ns[i])
+            s = TickState(ns, vectors[i], tuple(e[i] for e in events))
+            if self._stride is None:
+                self._stride = StrideSpeed(s.time_s, s.hip_x_m)
+            if not irregular[i]:  # a heel strike: only the stride figures change
+                self._stride.update(s.time_s, s.hip_x_m, s.heel_strike)
+                continue
+            at = (int(records_before[i]) + n_state, int(bytes_before[i]) + state_bytes)
+            status = self._status_writer(s, int(accepted_before[i]), result)
+            if fallen and i == m - 1:  # walker_node._on_fall: the fallen state, then its status
+                inserted.append((*at, "status", ns, status(True)))
+                break
+            if k % self._markers_every == 0:
+                points = body_points_of(rows[i, kernel.R_Q : kernel.R_Q + NQ], self._constants)
+                inserted.append((*at, "markers", ns, self._markers.serialize(
+                    ns, marker_geometry(points, s.grf_point_n, self._terrain))))
+            self._stride.update(s.time_s, s.hip_x_m, s.heel_strike)
+            if k % self._status_every == 0:
+                inserted.append((*at, "status", ns, status(False)))
+            if last and i == m - 1:  # end of the duration: the node publishes the status once more
+                inserted.append((*at, "status", ns, status(False)))
+        if inserted:
+            view, segments, previous = memoryview(data), [], 0
+            framed = []
+            for _, byte_at, key, ns, payload in inserted:
+                segments.append(view[previous:byte_at])
+                framed.append(frame_record(self.writer.channel_id(self._topic[key]), ns, payload))
+                segments.append(framed[-1])
+                previous = byte_at
+            segments.append(view[previous:])
+            data = b"".join(segments)
+            at = [r for r, *_ in inserted]
+            lengths = np.insert(lengths, at, [len(f) for f in framed])
+            channels = np.insert(channels, at, [self.writer.channel_id(self._topic[key]) for _, _, key, _, _ in inserted])
+            record_times = np.insert(record_times, at, [ns for *_, ns, _ in inserted])
+        self.writer.write_records(data, lengths, channels, record_times)
+        # the next block starts with the row after the last written tick
+        self._held[0] = self._held[m] if not last else self._held[m - 1]
+        self._n_held = 1
+        self._k = k0 + m
+        self._busy_s += time.perf_counter() - wall0
+        self._cpu_s += time.process_time() - cpu0
+
+    def _track(self, times_s: np.ndarray, m: int) -> tuple[list[np.ndarray], dict[int, tuple]]:
+        """Per tick gait-event flags and stride figures (EventTracker, as the node), as (m, 2)
+        arrays, and the ticks where anything changed."""
+        heel, toe = np.zeros((m, 2), dtype=bool), np.zeros((m, 2), dtype=bool)
+        last_strike, last_stride = np.empty((m, 2)), np.empty((m, 2))
+        count = np.empty((m, 2), dtype=np.uint32)
+        changed: dict[int, tuple] = {}
+        figures = None
+        update, gait_events = self._events.update, self._gait_events
+        for i, t in enumerate(times_s.tolist()):
+            e = update(gait_events, t)
+            if e[0] is not EventTracker.NO_EVENT or e[2] is not figures:
+                changed[i] = e
+                figures = e[2]
+        at = sorted(changed)
+        for n, i in enumerate(at):
+            stop = at[n + 1] if n + 1 < len(at) else m
+            e = changed[i]
+            heel[i], toe[i] = e[0], e[1]
+            last_strike[i:stop], last_stride[i:stop], count[i:stop] = e[2], e[3], e[4]
+        return [heel, toe, last_strike, last_stride, count], changed
+
+    def _status_writer(self, s: TickState, accepted: int, result: Any) -> Any:
+        def status(fallen: bool) -> bytes:
+            rtf = self._rtf
+            if rtf is None:
+                wall = time.perf_counter() - self._wall0
+                rtf = s.time_s / wall if wall > 0 and s.time_s > 0 else math.nan
+            return status_cdr(
+                s.time_ns, real_time_factor=rtf, paused=False, fallen=fallen,
+                fall_cause=result.fall_cause if fallen else "",
+                fall_time_s=float(result.fall_time_s) if fallen else math.nan,
+                distance_m=self._stride.distance(s.hip_x_m), speed_mps=self._stride.speed(s.time_s, s.hip_x_m),
+                accepted=accepted, rejected=0, clipped=0, lockstep_misses=0,
+                active_sources=[self._source] if self._assist and accepted else [],
+            )
+        return status
 
 
 def record_simulation(
@@ -166,154 +373,36 @@ def record_simulation(
     custom_data: dict[str, str] | None = None,
     compression: str = "zstd",
 ) -> RecordStats:
-    """Write ``result`` as a rosbag2 MCAP bag at ``path`` (which must not exist).
+    """Write a finished run ``result`` as a bag at ``path`` (which must not exist): the bag
+    :class:`HeadlessRecorder` writes while the run goes.
 
-    ``controller_source`` (AssistTorque.source, e.g. ``"time_profile"``) adds the
-    ``assist_torque`` topic with ``controller_joints`` (default: the joints with any nonzero
-    assistance, else all six) every ``controller_period_s`` (default: the row period).
-    ``custom_data`` is added to metadata.yaml next to what the analysis reads back
-    (body mass, parameters variant, integrator, dt, wall time; keys ``geyer_sim.*``).
+    ``controller_joints`` defaults to the joints with any nonzero assistance (else all six);
+    the status ``real_time_factor`` is the whole run's.
     """
-    from ..analysis.gait_data import body_mass_of
-    from ..model import kernel
-    from ..model.constants import build_constants
-    from ..model.sensors import JOINT_NAMES, MUSCLE_NAMES
-    from ..model.simulation import PHI_TO_JOINT, Simulation, body_points_of
-    from ..model.state import NQ
-    from ..nodes.tick_state import (
-        StrideSpeed,
-    )
+    from ..model.simulation import Simulation
 
-    wall0, cpu0 = time.perf_counter(), time.process_time()
-    rows = np.asarray(result.rows, dtype=float)
+    rows = result.rows
     if initial_row is None:
         initial_row = Simulation(result.params).state_row.copy()
-    prepended = not (len(rows) and rows[0, kernel.R_TIME] <= initial_row[kernel.R_TIME])
-    all_rows = np.vstack([initial_row[None, :], rows]) if prepended else rows
-    period_s = float(np.median(np.diff(all_rows[:, kernel.R_TIME]))) if len(all_rows) > 1 else 1e-3
-    rate_hz = 1.0 / period_s
-    markers_every = max(1, round(rate_hz / markers_rate_hz))
-    status_every = max(1, round(rate_hz / status_rate_hz))
-    assist = controller_source is not None
-    assist_every = max(1, round((controller_period_s or period_s) / period_s))
-    if assist:
-        applied = -rows[:, kernel.R_ASSIST : kernel.R_ASSIST + 6][:, PHI_TO_JOINT]
-        if controller_joints is None:
-            used = np.flatnonzero(np.any(applied != 0.0, axis=0))
-            controller_joints = tuple(JOINT_NAMES[j] for j in used) or tuple(JOINT_NAMES)
-        joint_index = [JOINT_NAMES.index(j) for j in controller_joints]
-    constants = build_constants(result.params)
-    terrain = terrain_of(result.params)
+    if len(rows) and rows[0, kernel.R_TIME] <= initial_row[kernel.R_TIME]:
+        initial_row, rows = rows[0], rows[1:]  # the run's record starts with the t = 0 state
+    times = np.concatenate(([initial_row[kernel.R_TIME]], rows[:, kernel.R_TIME]))
+    period_s = float(np.median(np.diff(times))) if len(times) > 1 else 1e-3
+    if controller_source is not None and controller_joints is None:
+        applied = result.assist_torque_nm
+        used = np.flatnonzero(np.any(applied != 0.0, axis=0))
+        controller_joints = tuple(JOINT_NAMES[j] for j in used) or tuple(JOINT_NAMES)
     rtf = float(result.duration_s / result.wall_time_s) if result.wall_time_s > 0 else math.nan
-
-    meta = {
-        "geyer_sim.source": "headless",
-        "geyer_sim.body_mass_kg": f"{body_mass_of(result.params):.6g}",
-        "geyer_sim.integrator": str(result.integrator),
-        "geyer_sim.dt_s": f"{result.dt_s:.9g}",
-        "geyer_sim.wall_time_s": f"{result.wall_time_s:.6g}",
-        "geyer_sim.duration_s": f"{result.duration_s:.9g}",
-        "geyer_sim.gravity_m_s2": f"{float(result.params['body.gravity_m_s2']):.6g}",
-        **(custom_data or {}),
-    }
-    topics = walker_topics(namespace, assist)
-    names = list(topics)
-    t_clock, t_joints, t_grf_l, t_grf_r, t_gait, t_muscles, t_status, t_markers = names[:8]
-    t_assist = names[8] if assist else None
-
-    replay = _RowReplay(result.events)
-    events = EventTracker()
-    joint_names = [*JOINT_NAMES, TRUNK_JOINT_NAME]
-    muscle_names = list(MUSCLE_NAMES)
-    n_ticks = len(all_rows)
-    writer = BagWriter(path, compression=compression, custom_data=meta, flush_period_s=None,
-                       background_flush=False)
-    try:
-        for name, (type_name, qos) in topics.items():
-            writer.add_topic(name, type_name, [qos])
-        write = writer.write_message
-        stride: StrideSpeed | None = None
-
-        def sources(accepted: int) -> list[str]:
-            return [controller_source] if assist and accepted else []
-
-        accepted = 0
-        for k in range(n_ticks):
-            replay.show(all_rows[k])
-            s = tick_state(replay, events)
-            ns = s.time_ns
-            stamp = stamp_of_ns(ns)
-            last = k == n_ticks - 1
-            fallen_tick = last and bool(result.fell)
-            if stride is None:
-                stride = StrideSpeed(s.time_s, s.hip_x_m)
-            # publish_state
-            write(t_joints, ns, {
-                "header": {"stamp": stamp, "frame_id": ""}, "name": joint_names,
-                "position": s.position_rad.tolist(), "velocity": s.velocity_rad_s.tolist(),
-                "effort": s.effort_nm.tolist(),
-            })
-            grf = s.grf_n
-            for leg, topic in enumerate((t_grf_l, t_grf_r)):
-                write(topic, ns, {
-                    "header": {"stamp": stamp, "frame_id": "world"},
-                    "wrench": {"force": {"x": float(grf[leg, 0]), "y": float(grf[leg, 1]), "z": 0.0},
-                               "torque": {"x": 0.0, "y": 0.0, "z": 0.0}},
-                })
-            stance = s.stance
-            write(t_gait, ns, {
-                "header": {"stamp": stamp, "frame_id": ""},
-                "stance": [bool(stance[0]), bool(stance[1])],
-                "stance_delayed": [bool(x) for x in s.stance_delayed],
-                "double_support": bool(stance[0] and stance[1]),
-                "heel_strike": [bool(x) for x in s.heel_strike],
-                "toe_off": [bool(x) for x in s.toe_off],
-                "last_heel_strike_time": [float(x) for x in s.last_heel_strike_s],
-                "last_stride_duration": [float(x) for x in s.last_stride_duration_s],
-                "stride_count": [int(x) for x in s.stride_count],
-            })
-            write(t_muscles, ns, {
-                "header": {"stamp": stamp, "frame_id": ""}, "name": muscle_names,
-                "stimulation": s.muscle_stimulation.tolist(),
-                "activation": s.muscle_activation.tolist(),
-                "fiber_length": s.muscle_fiber_length_m.tolist(),
-                "fiber_velocity": s.muscle_fiber_velocity_m_s.tolist(),
-                "force": s.muscle_force_n.tolist(),
-                "metabolic_power": s.muscle_metabolic_power_w.tolist(),
-            })
-            write(t_clock, ns, {"clock": stamp})
-
-            if fallen_tick:  # walker_node._on_fall: the fallen state, then its status
-                write(t_status, ns, _status_message(
-                    stamp, s, stride, result, rtf, True, accepted, sources(accepted)))
-                break
-            if k % markers_every == 0:
-                q = all_rows[k, kernel.R_Q : kernel.R_Q + NQ]
-                write(t_markers, ns, marker_array(stamp, body_points_of(q, constants), s.grf_point_n, terrain))
-            stride.update(s.time_s, s.hip_x_m, s.heel_strike)
-            if k % status_every == 0:
-                write(t_status, ns, _status_message(
-                    stamp, s, stride, result, rtf, False, accepted, sources(accepted)))
-            if last:  # end of the duration: the node publishes the status once more
-                write(t_status, ns, _status_message(
-                    stamp, s, stride, result, rtf, False, accepted, sources(accepted)))
-                break
-            if assist and k % assist_every == 0:
-                # answer to the state at t_k: the torque applied over [t_k, t_k + period),
-                # recorded in the next row (rows[k] is all_rows[k + 1] when t = 0 was added)
-                applied_row = applied[k if prepended else k + 1]
-                write(t_assist, ns, {
-                    "header": {"stamp": stamp, "frame_id": ""}, "source": controller_source,
-                    "joint_names": list(controller_joints),
-                    "torque": [float(applied_row[j]) for j in joint_index],
-                })
-                accepted += 1
-        counts = writer.message_counts
-    finally:
-        writer.close()
-    size = sum(p.stat().st_size for p in writer.path.iterdir() if p.is_file())
-    return RecordStats(
-        path=str(writer.path), message_counts=counts,
-        wall_time_s=time.perf_counter() - wall0, cpu_time_s=time.process_time() - cpu0,
-        bytes_written=size,
+    recorder = HeadlessRecorder(
+        path, result.params, initial_row, controller_source=controller_source,
+        controller_joints=controller_joints, controller_period_s=controller_period_s,
+        row_period_s=period_s, real_time_factor=rtf, namespace=namespace, markers_rate_hz=markers_rate_hz,
+        status_rate_hz=status_rate_hz, custom_data=custom_data, compression=compression,
     )
+    try:
+        for at in range(0, len(rows), BLOCK_TICKS):
+            recorder.add_rows(rows[at : at + BLOCK_TICKS], result.events)
+    except BaseException:
+        recorder.close()
+        raise
+    return recorder.finish(result)
