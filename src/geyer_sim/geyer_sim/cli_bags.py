@@ -101,16 +101,83 @@ def add_analyze_parser(subparsers: Any) -> None:
     p.add_argument("--body-mass", type=float, default=None, metavar="KG",
                    help="body mass for cost of transport and per-kg values "
                    "(default: from the bag's metadata, else 80 kg)")
+    p.add_argument("--window", default=None, metavar="START:END",
+                   help="analyse only the samples stamped START..END s (sim time) of the bag (and of "
+                   "--baseline); either side may be left out (5: or :60)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(func=cmd_analyze)
+
+
+def parse_window(text: str, bag: Path, namespace: str | None, option: str = "--window") -> tuple[float, float]:
+    """``START:END`` (s) → (start, end) within the bag's joint_states stamps; CliError if not."""
+    import math
+
+    from .analysis.bag_data import BagDataError, bag_time_range_s
+
+    try:
+        first, last = bag_time_range_s(bag, namespace)
+    except BagDataError as exc:
+        raise _cli_error(str(exc)) from None
+    allowed = f"allowed: START:END s with {first:.3f} <= START < END <= {last:.3f} (the bag {bag})"
+    start_text, sep, end_text = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        start = float(start_text) if start_text.strip() else first
+        end = float(end_text) if end_text.strip() else last
+    except ValueError:
+        raise _cli_error(f"{option}: got {text!r}, {allowed}") from None
+    tolerance = 1e-9
+    if not (math.isfinite(start) and math.isfinite(end) and first - tolerance <= start < end <= last + tolerance):
+        raise _cli_error(f"{option}: got {text}, {allowed}")
+    return start, end
 
 
 def _read(bag: Path, args: argparse.Namespace, option: str = "") -> Any:
     from .analysis.bag_data import BagDataError, read_gait_data
 
+    window = parse_window(args.window, bag, args.namespace, f"{option}--window") if args.window else None
+    progress = _ReadProgress(bag, enabled=not args.no_progress)
     try:
-        return read_gait_data(bag, namespace=args.namespace, body_mass_kg=args.body_mass)
+        return read_gait_data(bag, namespace=args.namespace, body_mass_kg=args.body_mass,
+                              window_s=window, fields="report", progress=progress)
     except BagDataError as exc:
         raise _cli_error(f"{option}{exc}") from None
+    finally:
+        progress.close()
+
+
+class _ReadProgress:
+    """A bar on stderr while a bag is read (from the first second on; no-op without tqdm)."""
+
+    def __init__(self, bag: Path, enabled: bool) -> None:
+        import time
+
+        self._bag, self._enabled, self._bar = bag, enabled, None
+        self._t0 = time.perf_counter()
+
+    def __call__(self, fraction: float) -> None:
+        import sys
+        import time
+
+        if not self._enabled:
+            return
+        if self._bar is None:
+            if time.perf_counter() - self._t0 < 1.0:
+                return
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                self._enabled = False
+                return
+            self._bar = tqdm(total=100, desc=f"reading {self._bag.name}", file=sys.stderr,
+                             bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
+        self._bar.n = round(100 * fraction)
+        self._bar.refresh()
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:

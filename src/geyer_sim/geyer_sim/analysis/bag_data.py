@@ -174,34 +174,6 @@ def _ns(stamp: Any) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-class _Series:
-    """Stamps and values of one topic, cut after the last reset and deduplicated."""
-
-    def __init__(self) -> None:
-        self.stamps: list[int] = []
-        self.values: list[Any] = []
-
-    def add(self, stamp_ns: int, value: Any) -> None:
-        self.stamps.append(stamp_ns)
-        self.values.append(value)
-
-    def arrays(self) -> tuple[np.ndarray, list[Any], bool]:
-        """(stamps, values, was_reset)."""
-        t = np.asarray(self.stamps, dtype=np.int64)
-        values = self.values
-        reset = False
-        if len(t) > 1:
-            back = np.flatnonzero(np.diff(t) < 0)
-            if len(back):
-                start = int(back[-1]) + 1
-                t, values, reset = t[start:], values[start:], True
-        if len(t) > 1:  # keep the last of equal stamps (e.g. the final status twice)
-            keep = np.append(np.diff(t) != 0, True)
-            t = t[keep]
-            values = [v for v, k in zip(values, keep, strict=True) if k]
-        return t, values, reset
-
-
 def _hold_index(source_ns: np.ndarray, target_ns: np.ndarray) -> np.ndarray:
     """Index of the latest source sample at or before each target time (0 before the first)."""
     return np.clip(np.searchsorted(source_ns, target_ns, side="right") - 1, 0, None)
@@ -245,101 +217,303 @@ def summed_assist_torque_nm(
     return out
 
 
+#: What ``read_gait_data(fields=...)`` keeps: "all" fields of GaitData, or only those the
+#: report's figures and tables use ("report": no muscle stimulation, muscle force, trunk pitch).
+FIELD_SETS = ("all", "report")
+_STAMP = ("header.stamp.sec", "header.stamp.nanosec")
+_MARKER_FIELDS = ("markers[0].id", "markers[0].header.stamp.sec", "markers[0].header.stamp.nanosec",
+                  "markers[0].points[0].x")
+
+
+class _Topic(dict):
+    """One topic's arrays: ``t`` (stamps, ns) and named (n, …) arrays; ``names`` where the
+    message carries a name list."""
+
+
+def _wanted_fields(fields: str) -> dict[str, tuple[str, ...]]:
+    muscles = ("activation", "metabolic_power") if fields == "report" else (
+        "stimulation", "activation", "metabolic_power", "force")
+    return {
+        "joint_states": (*_STAMP, "position", "velocity", "effort"),
+        "grf/left": (*_STAMP, "wrench.force.x", "wrench.force.y"),
+        "grf/right": (*_STAMP, "wrench.force.x", "wrench.force.y"),
+        "gait_phase": (*_STAMP, "stance"),
+        "muscles": (*_STAMP, *muscles),
+        "status": (*_STAMP, "fallen", "fall_time", "distance"),
+        "markers": _MARKER_FIELDS,
+        "assist_torque": (*_STAMP, "torque"),
+    }
+
+
+def _from_columns(key: str, col: Any) -> _Topic | None:
+    """A topic's arrays from :func:`geyer_sim.recording.bag_columns.read_columns`; None if
+    its messages do not fit the fixed layout this needs (then they are decoded)."""
+    from geyer_sim.model.sensors import JOINT_NAMES
+    from geyer_sim.recording.bag_columns import stamp_ns
+
+    f = col.fields
+    if key == "markers":
+        x = f["markers[0].points[0].x"][:, 0] if f["markers[0].points[0].x"].shape[1] else None
+        if x is None or np.any(f["markers[0].id"][:, 0] != 0) or np.any(np.isnan(x)):
+            return None  # the stick figure is not the first marker everywhere
+        return _Topic(t=stamp_ns(col, "markers[0].header.stamp"), x=x)
+    out = _Topic(t=stamp_ns(col))
+    if key == "assist_torque":
+        torque = np.zeros((len(out["t"]), 6))
+        values = f["torque"]
+        sources = np.empty(len(torque), dtype=object)
+        for n, example in enumerate(col.examples):
+            rows = col.layout == n
+            if not rows.any():
+                continue
+            sources[rows] = str(example.source)
+            for i, joint in enumerate(example.joint_names):
+                if joint in JOINT_NAMES and i < values.shape[1]:
+                    tau = values[rows, i]
+                    torque[rows, JOINT_NAMES.index(joint)] += np.where(np.isfinite(tau), tau, 0.0)
+        out.update(torque=torque, source=sources)
+        return out
+    for path, column in f.items():
+        if path not in _STAMP:
+            out[path.rsplit(".", 1)[-1] if key.startswith("grf/") else path] = column
+    if key in ("joint_states", "muscles"):
+        out["names"] = list(col.examples[int(col.layout[0])].name)
+        if any(list(col.examples[int(n)].name) != out["names"] for n in np.unique(col.layout)):
+            return None
+    if key.startswith("grf/"):
+        out["force"] = np.stack((out.pop("x")[:, 0], out.pop("y")[:, 0]), axis=1)
+    if key == "status":
+        out["fallen"] = out["fallen"][:, 0]
+        out["fall_time"], out["distance"] = out["fall_time"][:, 0], out["distance"][:, 0]
+        out["last"] = col.last
+    return out
+
+
+def _from_messages(key: str, messages: list[Any], fields: str) -> _Topic:
+    """A topic's arrays from decoded messages (the path for truncated and sqlite3 bags)."""
+    from geyer_sim.model.sensors import JOINT_NAMES
+
+    if key == "markers":
+        t, x = [], []
+        for msg in messages:
+            stick = [m for m in msg.markers if int(m.id) == 0 and len(m.points)]
+            if stick:
+                t.append(_ns(stick[0].header.stamp))
+                x.append(float(stick[0].points[0].x))
+        return _Topic(t=np.array(t, dtype=np.int64), x=np.array(x, dtype=float))
+    out = _Topic(t=np.array([_ns(m.header.stamp) for m in messages], dtype=np.int64))
+    if key == "joint_states":
+        names = list(messages[0].name) if messages else []
+        out["names"] = names
+        for name in ("position", "velocity", "effort"):
+            out[name] = np.array([np.asarray(getattr(m, name), float) if len(getattr(m, name))
+                                  else np.full(len(names), np.nan) for m in messages]).reshape(len(messages), -1)
+    elif key.startswith("grf/"):
+        out["force"] = np.array([(float(m.wrench.force.x), float(m.wrench.force.y)) for m in messages]).reshape(-1, 2)
+    elif key == "gait_phase":
+        out["stance"] = np.array([(bool(m.stance[0]), bool(m.stance[1])) for m in messages], dtype=bool).reshape(-1, 2)
+    elif key == "muscles":
+        out["names"] = list(messages[0].name) if messages else []
+        for name in _wanted_fields(fields)["muscles"][2:]:
+            out[name] = np.array([np.asarray(getattr(m, name), float) for m in messages])
+    elif key == "status":
+        out["fallen"] = np.array([bool(m.fallen) for m in messages], dtype=bool)
+        out["fall_time"] = np.array([float(m.fall_time) for m in messages])
+        out["distance"] = np.array([float(m.distance) for m in messages])
+        out["causes"] = [str(m.fall_cause) for m in messages]
+    else:  # assist_torque
+        torque = np.zeros((len(messages), 6))
+        for k, msg in enumerate(messages):
+            for joint, tau in zip(msg.joint_names, msg.torque, strict=False):
+                if joint in JOINT_NAMES and math.isfinite(float(tau)):
+                    torque[k, JOINT_NAMES.index(joint)] += float(tau)
+        out.update(torque=torque, source=np.array([str(m.source) for m in messages], dtype=object))
+    return out
+
+
+def _select(topic: _Topic, rows: np.ndarray) -> _Topic:
+    out = _Topic(topic)
+    for name, value in topic.items():
+        if isinstance(value, np.ndarray) and len(value) == len(topic["t"]):
+            out[name] = value[rows]
+        elif name == "causes":
+            out[name] = [value[i] for i in (np.flatnonzero(rows) if rows.dtype == bool else rows)]
+    return out
+
+
+def _clean(topic: _Topic) -> tuple[_Topic, bool]:
+    """After the last reset (stamps jump back) only, the last of equal stamps: (topic, was_reset)."""
+    t = topic["t"]
+    reset = False
+    keep = np.arange(len(t))
+    if len(t) > 1:
+        back = np.flatnonzero(np.diff(t) < 0)
+        if len(back):
+            keep, reset = keep[int(back[-1]) + 1 :], True
+    if len(keep) > 1:  # keep the last of equal stamps (e.g. the final status twice)
+        tk = t[keep]
+        keep = keep[np.append(np.diff(tk) != 0, True)]
+    return (_select(topic, keep) if len(keep) != len(t) else topic), reset
+
+
+def _in_window(topic: _Topic, window_ns: tuple[int, int] | None, before_ns: int = 0) -> _Topic:
+    if window_ns is None:
+        return topic
+    t = topic["t"]
+    rows = (t >= window_ns[0] - before_ns) & (t <= window_ns[1])
+    return topic if rows.all() else _select(topic, rows)
+
+
+def _read_topics(
+    info: BagInfo, ns: str, fields: str, window_ns: tuple[int, int] | None,
+    progress: Any = None,
+) -> tuple[dict[str, _Topic], str]:
+    """Every walker topic of the bag as arrays (the MCAP index where possible); and how."""
+    from geyer_sim.recording.bag_columns import ColumnsUnavailable, read_columns
+
+    wanted = {key: paths for key, paths in _wanted_fields(fields).items() if f"{ns}/{key}" in info.topics}
+    topics: dict[str, _Topic] = {}
+    how = "mcap index (columns)"
+    if not _use_rosbags(info.path):
+        margin = int(ASSIST_TIMEOUT_S * 1e9) + 1
+        try:
+            columns = read_columns(
+                info.path, {f"{ns}/{k}": v for k, v in wanted.items()},
+                start_ns=None if window_ns is None else window_ns[0] - margin,
+                end_ns=None if window_ns is None else window_ns[1] + margin, progress=progress)
+        except ColumnsUnavailable:
+            columns = None
+        if columns is not None:
+            for key in wanted:
+                col = columns.get(f"{ns}/{key}")
+                if col is not None:
+                    topic = _from_columns(key, col)
+                    if topic is not None:
+                        topics[key] = topic
+    slow = [key for key in wanted if key not in topics and info.counts.get(f"{ns}/{key}", 1)]
+    if slow:
+        how = "decoded message by message" if len(slow) == len(wanted) else f"mcap index; decoded: {', '.join(slow)}"
+        messages: dict[str, list[Any]] = {key: [] for key in slow}
+        for topic, _log_ns, msg in iter_decoded(info.path, [f"{ns}/{k}" for k in slow]):
+            messages[topic[len(ns) + 1 :]].append(msg)
+        for key in slow:
+            topics[key] = _from_messages(key, messages[key], fields)
+    return topics, how
+
+
+def bag_time_range_s(bag: str | os.PathLike[str], namespace: str | None = None) -> tuple[float, float]:
+    """First and last ``joint_states`` stamp of a bag, s (for checking ``--window``)."""
+    info = bag_info(bag)
+    ns = find_namespace(info, namespace)
+    from geyer_sim.recording.bag_columns import (
+        ColumnsUnavailable,
+        read_columns,
+        stamp_ns,
+    )
+
+    try:
+        col = read_columns(info.path, {f"{ns}/joint_states": _STAMP})[f"{ns}/joint_states"]
+        t = stamp_ns(col)
+    except (ColumnsUnavailable, KeyError):
+        t = np.array([_ns(m.header.stamp) for _, _, m in iter_decoded(info.path, [f"{ns}/joint_states"])])
+    if not len(t):
+        raise BagDataError(f"bag {info.path}: {ns}/joint_states has no messages")
+    return float(t.min()) * 1e-9, float(t.max()) * 1e-9
+
+
 def read_gait_data(
     bag: str | os.PathLike[str],
     *,
     namespace: str | None = None,
     body_mass_kg: float | None = None,
     assist_timeout_s: float = ASSIST_TIMEOUT_S,
+    window_s: tuple[float, float] | None = None,
+    fields: str = "all",
+    progress: Any = None,
 ) -> GaitData:
-    """Build :class:`GaitData` from a walker bag (see the module docstring for the mapping)."""
+    """Build :class:`GaitData` from a walker bag (see the module docstring for the mapping).
+
+    ``window_s`` = (start, end): only the samples stamped within it (s, sim time; the
+    assistance commands from ``assist_timeout_s`` before). ``fields``: one of
+    :data:`FIELD_SETS`. ``progress(fraction)``: called while reading.
+    """
     from geyer_sim.model.sensors import JOINT_NAMES, MUSCLE_NAMES
 
+    if fields not in FIELD_SETS:
+        raise ValueError(f"fields: got {fields!r}, allowed: {', '.join(FIELD_SETS)}")
     info = bag_info(bag)
     ns = find_namespace(info, namespace)
     require_topics(info, ns, REQUIRED_TOPICS)
-    names = {f"{ns}/{n}": n for n in (*REQUIRED_TOPICS, *OPTIONAL_TOPICS)}
-    series = {n: _Series() for n in names.values()}
-    assist_msgs: dict[str, _Series] = {}
-    for topic, _log_ns, msg in iter_decoded(info.path, [t for t in names if t in info.topics]):
-        key = names[topic]
-        if key == "joint_states":
-            value = (list(msg.name), np.asarray(msg.position, float), np.asarray(msg.velocity, float),
-                     np.asarray(msg.effort, float))
-        elif key.startswith("grf/"):
-            value = (float(msg.wrench.force.x), float(msg.wrench.force.y))
-        elif key == "gait_phase":
-            value = (bool(msg.stance[0]), bool(msg.stance[1]))
-        elif key == "muscles":
-            value = (list(msg.name), np.asarray(msg.stimulation, float), np.asarray(msg.activation, float),
-                     np.asarray(msg.metabolic_power, float), np.asarray(msg.force, float))
-        elif key == "status":
-            value = (bool(msg.fallen), str(msg.fall_cause), float(msg.fall_time), float(msg.distance))
-        elif key == "markers":
-            stick = [m for m in msg.markers if int(m.id) == 0 and len(m.points)]
-            if not stick:
-                continue
-            series[key].add(_ns(stick[0].header.stamp), (float(stick[0].points[0].x), float(stick[0].points[0].y)))
-            continue
-        else:  # assist_torque
-            torque = np.zeros(6)
-            for joint, tau in zip(msg.joint_names, msg.torque, strict=False):
-                if joint in JOINT_NAMES and math.isfinite(float(tau)):
-                    torque[JOINT_NAMES.index(joint)] += float(tau)
-            assist_msgs.setdefault(str(msg.source), _Series()).add(_ns(msg.header.stamp), torque)
-            continue
-        series[key].add(_ns(msg.header.stamp), value)
+    window_ns = None if window_s is None else (round(window_s[0] * 1e9), round(window_s[1] * 1e9))
+    raw, how = _read_topics(info, ns, fields, window_ns, progress)
 
     notes: list[str] = []
-    t_ns, joints, reset = series["joint_states"].arrays()
+    topics: dict[str, _Topic] = {}
+    reset = False
+    for key, topic in raw.items():
+        cleaned, was_reset = _clean(topic)
+        if key == "joint_states":
+            reset = was_reset
+        # commands acting in the window may be stamped up to the timeout before it
+        before = int(assist_timeout_s * 1e9) + 1 if key == "assist_torque" else 0
+        topics[key] = _in_window(cleaned, window_ns, before)
+    joints = topics["joint_states"]
+    t_ns = joints["t"]
     if len(t_ns) < 2:
-        raise BagDataError(f"bag {info.path}: {ns}/joint_states has fewer than 2 messages")
+        raise BagDataError(f"bag {info.path}: {ns}/joint_states has fewer than 2 messages"
+                           + (" in the window" if window_s is not None else ""))
     if reset:
         notes.append("walker reset during the recording: only the part after the last reset is used")
+    if window_s is not None:
+        notes.append(f"window {window_s[0]:g}–{window_s[1]:g} s of the bag")
     time_s = t_ns * 1e-9
-    js_names = joints[0][0]
+    js_names = joints["names"]
     cols = _by_name(js_names, tuple(JOINT_NAMES), f"{ns}/joint_states")
-    pos = np.array([j[1] for j in joints])
-    vel = np.array([j[2] if len(j[2]) else np.full(len(js_names), np.nan) for j in joints])
-    eff = np.array([j[3] if len(j[3]) else np.full(len(js_names), np.nan) for j in joints])
+    pos = joints["position"]
+
+    def full_width(values: np.ndarray) -> np.ndarray:
+        return values if values.shape[1] else np.full((len(values), len(js_names)), np.nan)
+
+    vel, eff = full_width(joints["velocity"]), full_width(joints["effort"])
     extra: dict[str, Any] = {"namespace": ns, "bag": str(info.path), "notes": notes,
-                             "topics": dict(info.counts)}
-    if "trunk_pitch" in js_names:
+                             "topics": dict(info.counts), "read": how}
+    if "trunk_pitch" in js_names and fields == "all":
         extra["trunk_pitch_rad"] = pos[:, js_names.index("trunk_pitch")]
 
-    def aligned(key: str) -> tuple[np.ndarray, list[Any]]:
-        s_ns, values, _ = series[key].arrays()
-        if not len(values):
+    def aligned(key: str) -> tuple[np.ndarray, _Topic]:
+        topic = topics[key]
+        if not len(topic["t"]):
             raise BagDataError(f"bag {info.path}: {ns}/{key} has no messages")
-        idx = _hold_index(s_ns, t_ns)
-        return idx, values
+        return _hold_index(topic["t"], t_ns), topic
 
     grf = np.zeros((len(t_ns), 2, 2))
     for leg, side in enumerate(("left", "right")):
-        idx, values = aligned(f"grf/{side}")
-        grf[:, leg, :] = np.asarray(values)[idx]
-    idx, values = aligned("gait_phase")
-    stance = np.asarray(values, dtype=bool)[idx]
+        idx, topic = aligned(f"grf/{side}")
+        grf[:, leg, :] = topic["force"][idx]
+    idx, topic = aligned("gait_phase")
+    stance = topic["stance"][idx].astype(bool)
 
-    stimulation = activation = metabolic = force = None
-    if len(series["muscles"].stamps):
-        idx, values = aligned("muscles")
-        mcols = _by_name(values[0][0], tuple(MUSCLE_NAMES), f"{ns}/muscles")
-        stimulation, activation, metabolic, force = (
-            np.array([v[i] for v in values])[idx][:, mcols] for i in (1, 2, 3, 4)
-        )
-        extra["muscle_force_n"] = force
+    stimulation = activation = metabolic = None
+    if "muscles" in topics and len(topics["muscles"]["t"]):
+        idx, topic = aligned("muscles")
+        mcols = _by_name(topic["names"], tuple(MUSCLE_NAMES), f"{ns}/muscles")
+        activation = topic["activation"][idx][:, mcols]
+        metabolic = topic["metabolic_power"][idx][:, mcols]
+        if fields == "all":
+            stimulation = topic["stimulation"][idx][:, mcols]
+            extra["muscle_force_n"] = topic["force"][idx][:, mcols]
     else:
         notes.append(f"no {ns}/muscles: muscle plots and metabolic cost skipped")
 
     # hip x: markers (≈ 30 Hz, the hip point) or status.distance (10 Hz)
-    m_ns, m_values, _ = series["markers"].arrays()
-    s_ns, s_values, _ = series["status"].arrays()
+    markers = topics.get("markers", _Topic(t=np.zeros(0, np.int64)))
+    status = topics.get("status", _Topic(t=np.zeros(0, np.int64)))
+    m_ns, s_ns = markers["t"], status["t"]
     if len(m_ns) >= 2:
-        hip_x = _interpolate(m_ns * 1e-9, np.array([v[0] for v in m_values]), time_s)
+        hip_x = _interpolate(m_ns * 1e-9, markers["x"], time_s)
         extra["hip_x_source"] = f"{ns}/markers (stick-figure hip point, {len(m_ns)} samples, PCHIP)"
     elif len(s_ns) >= 2:
-        hip_x = _interpolate(s_ns * 1e-9, np.array([v[3] for v in s_values]), time_s)
+        hip_x = _interpolate(s_ns * 1e-9, status["distance"], time_s)
         extra["hip_x_source"] = f"{ns}/status distance ({len(s_ns)} samples, PCHIP; x = travel since start)"
     else:
         raise BagDataError(
@@ -348,15 +522,24 @@ def read_gait_data(
         )
 
     commands = {}
-    for source, s in assist_msgs.items():
-        a_ns, values, _ = s.arrays()
-        commands[source] = (a_ns * 1e-9, np.asarray(values, dtype=float).reshape(-1, 6))
+    assist_topic = topics.get("assist_torque")
+    if assist_topic is not None and len(assist_topic["t"]):
+        sources = assist_topic["source"]
+        for source in sorted(set(sources.tolist()), key=lambda x: sources.tolist().index(x)):
+            rows = sources == source
+            s_topic, _ = _clean(_select(assist_topic, rows))
+            commands[source] = (s_topic["t"] * 1e-9, s_topic["torque"].reshape(-1, 6))
     assist = summed_assist_torque_nm(time_s, commands, assist_timeout_s)
     extra["assist_sources"] = sorted(commands)
 
     fell, cause, fall_time = False, "", math.nan
-    if len(s_values):
-        fell, cause, fall_time = s_values[-1][0], s_values[-1][1], s_values[-1][2]
+    if len(s_ns):
+        fell, fall_time = bool(status["fallen"][-1]), float(status["fall_time"][-1])
+        if "causes" in status:
+            cause = status["causes"][-1]
+        elif fell:
+            last = status.get("last")
+            cause = str(last.fall_cause) if last is not None and last.fallen else "unknown"
 
     custom = info.custom_data
 
