@@ -194,7 +194,6 @@ class EventTracker:
 
     _NO_EVENT = np.zeros(2, dtype=bool)
     _NO_EVENT.flags.writeable = False
-    NO_EVENT = _NO_EVENT  # the flags returned at ticks without events (compare with ``is``)
 
     def __init__(self) -> None:
         self.reset()
@@ -236,6 +235,30 @@ class EventTracker:
             np.array([len(h) for h in strikes], dtype=np.uint32),
         )
         return (heel, toe, *self._figures)
+
+
+    def update_block(self, gait_events: Any, times_s: np.ndarray) -> list[np.ndarray]:
+        """:meth:`update` at each of the increasing ``times_s`` (n,) at once: (heel_strike,
+        toe_off (n, 2) bool, last_heel_strike_s, last_stride_s (n, 2), stride_count (n, 2))."""
+        horizon = np.asarray(times_s, dtype=float) + 1e-9
+        lists = (*gait_events.heel_strike_s, *gait_events.toe_off_s)
+        seen = np.empty((len(horizon), 4), dtype=np.int64)
+        for i, times in enumerate(lists):  # events counted up to each tick, never fewer than before
+            seen[:, i] = np.maximum(np.searchsorted(np.asarray(times, dtype=float), horizon, side="right"),
+                                    self._seen[i])
+        before = np.vstack((np.array(self._seen)[None, :], seen[:-1]))
+        new = seen > before
+        strikes = seen[:, :2]
+        last_strike, last_stride = np.full((len(horizon), 2), math.nan), np.full((len(horizon), 2), math.nan)
+        for leg in range(2):
+            h = np.asarray(lists[leg], dtype=float)
+            c = strikes[:, leg]
+            last_strike[c > 0, leg] = h[c[c > 0] - 1]
+            last_stride[c > 1, leg] = h[c[c > 1] - 1] - h[c[c > 1] - 2]
+        if len(horizon) and new.any():
+            self._seen = seen[-1].tolist()
+            self._figures = (last_strike[-1].copy(), last_stride[-1].copy(), strikes[-1].astype(np.uint32))
+        return [new[:, :2], new[:, 2:], last_strike, last_stride, strikes.astype(np.uint32)]
 
 
 def tick_state(sim: Simulation, events: EventTracker) -> TickState:

@@ -44,6 +44,8 @@ from __future__ import annotations
 
 import math
 import os
+import queue
+import threading
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -110,6 +112,45 @@ class RecordStats:
     wall_time_s: float  # spent in the recorder (filling and writing), not in the simulation
     cpu_time_s: float
     bytes_written: int
+
+
+class _Appender:
+    """``BagWriter.write_records`` of each block on a second thread, in order.
+
+    Appending a block to the chunk and, every ≈ 1 s of walk, compressing a finished chunk
+    (zstd) cost about as much as filling the block; zstd and the model core both release
+    the GIL, so on a second core this part runs while the core computes the next rows. At
+    most ``depth`` blocks wait (bounded memory); an error of the thread is raised by the
+    next ``put`` or by ``close``.
+    """
+
+    def __init__(self, writer: BagWriter, depth: int = 4) -> None:
+        self._writer = writer
+        self._queue: queue.Queue = queue.Queue(maxsize=depth)
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name=f"bag {writer.path.name}", daemon=True)
+        self._thread.start()
+
+    def put(self, records: tuple) -> None:
+        if self._error is not None:
+            raise self._error
+        self._queue.put(records)
+
+    def close(self) -> None:
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+        if self._error is not None:
+            error, self._error = self._error, None
+            raise error
+
+    def _run(self) -> None:
+        while (records := self._queue.get()) is not None:
+            if self._error is None:
+                try:
+                    self._writer.write_records(*records)
+                except BaseException as exc:  # noqa: BLE001 - handed to the producer
+                    self._error = exc
 
 
 class HeadlessRecorder:
@@ -188,6 +229,7 @@ class HeadlessRecorder:
         except BaseException:
             self.writer.close()
             raise
+        self._appender = _Appender(self.writer)
         self._events = EventTracker()
         self._stride: StrideSpeed | None = None
         self._accepted = 0
@@ -220,18 +262,23 @@ class HeadlessRecorder:
             if self._gait_events is None:
                 self._gait_events = result.events
             self._process(self._n_held, last=True, result=result)
+            self._appender.close()  # every block written (or its error raised here)
             self._custom["geyer_sim.wall_time_s"] = f"{result.wall_time_s:.6g}"
             self._custom["geyer_sim.duration_s"] = f"{result.duration_s:.9g}"
             self.writer.update_custom_data(self._custom)
             counts = self.writer.message_counts
         finally:
-            self.writer.close()
+            self.close()
         size = sum(p.stat().st_size for p in self.writer.path.iterdir() if p.is_file())
         return RecordStats(path=str(self.writer.path), message_counts=counts, wall_time_s=self._busy_s,
                            cpu_time_s=self._cpu_s, bytes_written=size)
 
     def close(self) -> None:
-        """Close the bag without the held rows (after an error)."""
+        """Close the bag (after an error: without the held rows)."""
+        try:
+            self._appender.close()
+        except Exception:  # noqa: BLE001, S110 - closing after an error: that error is the news
+            pass
         self.writer.close()
 
     # ---- one block ------------------------------------------------------------------------
@@ -244,7 +291,7 @@ class HeadlessRecorder:
         ticks = k0 + np.arange(m)
         time_ns = np.rint(rows[:, kernel.R_TIME] * 1e9).astype(np.int64)
         vectors = tick_vectors(rows)
-        events, tick_events = self._track(rows[:, kernel.R_TIME], m)
+        events = self._events.update_block(self._gait_events, rows[:, kernel.R_TIME])
         fallen = last and bool(result.fell)
         n_state = len(STATE_MESSAGES)
         block = self._rows.block(m)
@@ -274,7 +321,7 @@ class HeadlessRecorder:
         irregular = (ticks % self._markers_every == 0) | (ticks % self._status_every == 0)
         if last:
             irregular[-1] = True
-        strikes = {i for i, e in tick_events.items() if e[0].any()}
+        strikes = set(np.flatnonzero(events[0].any(axis=1)).tolist())
         inserted: list[tuple[int, int, str, int, bytes]] = []  # (record, byte position, topic, ns, payload)
         for i in sorted(strikes.union(np.flatnonzero(irregular).tolist())):
             k, ns = int(ticks[i]), int(time_ns[i])
@@ -312,35 +359,13 @@ class HeadlessRecorder:
             lengths = np.insert(lengths, at, [len(f) for f in framed])
             channels = np.insert(channels, at, [self.writer.channel_id(self._topic[key]) for _, _, key, _, _ in inserted])
             record_times = np.insert(record_times, at, [ns for *_, ns, _ in inserted])
-        self.writer.write_records(data, lengths, channels, record_times)
+        self._appender.put((data, lengths, channels, record_times))
         # the next block starts with the row after the last written tick
         self._held[0] = self._held[m] if not last else self._held[m - 1]
         self._n_held = 1
         self._k = k0 + m
         self._busy_s += time.perf_counter() - wall0
         self._cpu_s += time.process_time() - cpu0
-
-    def _track(self, times_s: np.ndarray, m: int) -> tuple[list[np.ndarray], dict[int, tuple]]:
-        """Per tick gait-event flags and stride figures (EventTracker, as the node), as (m, 2)
-        arrays, and the ticks where anything changed."""
-        heel, toe = np.zeros((m, 2), dtype=bool), np.zeros((m, 2), dtype=bool)
-        last_strike, last_stride = np.empty((m, 2)), np.empty((m, 2))
-        count = np.empty((m, 2), dtype=np.uint32)
-        changed: dict[int, tuple] = {}
-        figures = None
-        update, gait_events = self._events.update, self._gait_events
-        for i, t in enumerate(times_s.tolist()):
-            e = update(gait_events, t)
-            if e[0] is not EventTracker.NO_EVENT or e[2] is not figures:
-                changed[i] = e
-                figures = e[2]
-        at = sorted(changed)
-        for n, i in enumerate(at):
-            stop = at[n + 1] if n + 1 < len(at) else m
-            e = changed[i]
-            heel[i], toe[i] = e[0], e[1]
-            last_strike[i:stop], last_stride[i:stop], count[i:stop] = e[2], e[3], e[4]
-        return [heel, toe, last_strike, last_stride, count], changed
 
     def _status_writer(self, s: TickState, accepted: int, result: Any) -> Any:
         def status(fallen: bool) -> bytes:
