@@ -480,28 +480,40 @@ def read_gait_data(
     if "trunk_pitch" in js_names and fields == "all":
         extra["trunk_pitch_rad"] = pos[:, js_names.index("trunk_pitch")]
 
-    def aligned(key: str) -> tuple[np.ndarray, _Topic]:
-        topic = topics[key]
+    def aligned(key: str) -> tuple[np.ndarray | None, _Topic]:
+        """(index of the sample held at each joint_states stamp, or None where the topic has
+        exactly those stamps, topic)."""
+        topic = topics.pop(key)  # freed once used
         if not len(topic["t"]):
             raise BagDataError(f"bag {info.path}: {ns}/{key} has no messages")
-        return _hold_index(topic["t"], t_ns), topic
+        same = len(topic["t"]) == len(t_ns) and np.array_equal(topic["t"], t_ns)
+        return (None if same else _hold_index(topic["t"], t_ns)), topic
+
+    def pick(values: np.ndarray, idx: np.ndarray | None, columns: np.ndarray | None = None) -> np.ndarray:
+        """values[idx][:, columns] in one copy (none if both are the identity)."""
+        if columns is not None and np.array_equal(columns, np.arange(values.shape[1])):
+            columns = None
+        if idx is None:
+            return values if columns is None else values[:, columns]
+        return values[idx] if columns is None else values[np.ix_(idx, columns)]
 
     grf = np.zeros((len(t_ns), 2, 2))
     for leg, side in enumerate(("left", "right")):
         idx, topic = aligned(f"grf/{side}")
-        grf[:, leg, :] = topic["force"][idx]
+        grf[:, leg, :] = pick(topic["force"], idx)
     idx, topic = aligned("gait_phase")
-    stance = topic["stance"][idx].astype(bool)
+    stance = pick(topic["stance"], idx).astype(bool, copy=False)
 
     stimulation = activation = metabolic = None
     if "muscles" in topics and len(topics["muscles"]["t"]):
         idx, topic = aligned("muscles")
         mcols = _by_name(topic["names"], tuple(MUSCLE_NAMES), f"{ns}/muscles")
-        activation = topic["activation"][idx][:, mcols]
-        metabolic = topic["metabolic_power"][idx][:, mcols]
+        activation = pick(topic["activation"], idx, mcols)
+        metabolic = pick(topic["metabolic_power"], idx, mcols)
         if fields == "all":
-            stimulation = topic["stimulation"][idx][:, mcols]
-            extra["muscle_force_n"] = topic["force"][idx][:, mcols]
+            stimulation = pick(topic["stimulation"], idx, mcols)
+            extra["muscle_force_n"] = pick(topic["force"], idx, mcols)
+        del topic
     else:
         notes.append(f"no {ns}/muscles: muscle plots and metabolic cost skipped")
 
@@ -566,8 +578,8 @@ def read_gait_data(
         stance=stance,
         hip_x_m=hip_x,
         grf_n=grf,
-        joint_angle_rad=pos[:, cols],
-        joint_velocity_rad_s=vel[:, cols],
+        joint_angle_rad=pick(pos, None, cols),
+        joint_velocity_rad_s=pick(vel, None, cols),
         assist_torque_nm=assist,
         stimulation=stimulation,
         activation=activation,
@@ -581,7 +593,7 @@ def read_gait_data(
         dt_s=custom_float("dt_s", math.nan),
         wall_time_s=custom_float("wall_time_s", math.nan),
         extra=extra,
-        joint_muscle_torque_nm=eff[:, cols],
+        joint_muscle_torque_nm=pick(eff, None, cols),
     )
 
 

@@ -100,6 +100,13 @@ def _stance_end_s(toe_off_s: np.ndarray, start: float, end: float) -> float:
     return float(inside[0]) if len(inside) else math.nan
 
 
+def time_span(time_s: np.ndarray, start: float, end: float, include_end: bool = False) -> slice:
+    """The samples of the increasing ``time_s`` in [start, end) (or [start, end]) as a slice:
+    ``(t >= start) & (t < end)`` without a pass over the whole walk per stride."""
+    side = "right" if include_end else "left"
+    return slice(int(np.searchsorted(time_s, start, side="left")), int(np.searchsorted(time_s, end, side=side)))
+
+
 def _leg_stride_metrics(
     data: GaitData,
     leg: int,
@@ -118,19 +125,18 @@ def _leg_stride_metrics(
         out["stride_length_m"].append(
             _value_at(t, data.hip_x_m, end) - _value_at(t, data.hip_x_m, start)
         )
-        in_stride = (t >= start) & (t < end)
+        in_stride = time_span(t, start, end)
         out["stance_fraction"].append(float(data.stance[in_stride, leg].mean()))
         off = _stance_end_s(toe_off_s, start, end)
         if math.isnan(off):
             continue
         stance_mid = 0.5 * (start + off)
-        first = (t >= start) & (t < stance_mid)
-        second = (t >= stance_mid) & (t < off)
-        if first.any() and second.any():
+        first, second = time_span(t, start, stance_mid), time_span(t, stance_mid, off)
+        if first.stop > first.start and second.stop > second.start:
             out["vgrf_first_bw"].append(float(vgrf_bw[first].max()))
             out["vgrf_second_bw"].append(float(vgrf_bw[second].max()))
-        swing = (t >= off) & (t < end)
-        if swing.any():
+        swing = time_span(t, off, end)
+        if swing.stop > swing.start:
             out["knee_swing_peak_flexion_deg"].append(float(knee_deg[swing].max()))
     return out
 

@@ -78,8 +78,13 @@ def normalise_to_cycle(
     curves = np.empty((len(strides), n_points, flat.shape[1]))
     for i, (start, end) in enumerate(strides):
         at = start + fraction * (end - start)
+        # the stride's samples and one on either side: np.interp gives the same values as
+        # over the whole walk, without copying the whole walk for every stride
+        lo = max(int(np.searchsorted(t, start, side="left")) - 1, 0)
+        hi = min(int(np.searchsorted(t, end, side="right")) + 1, len(t))
+        part = flat[lo:hi]
         for j in range(flat.shape[1]):
-            curves[i, :, j] = np.interp(at, t, flat[:, j])
+            curves[i, :, j] = np.interp(at, t[lo:hi], part[:, j])
     shape = x.shape[1:]
     cycles = curves.reshape((len(strides), n_points, *shape))
     if len(strides):

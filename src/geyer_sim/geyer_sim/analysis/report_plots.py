@@ -29,7 +29,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .gait import LEG_NAMES, _trapezoid, lowpass, sample_rate_hz
+from .gait import LEG_NAMES, _trapezoid, lowpass, sample_rate_hz, time_span
 from .gait_cycle import stride_intervals_s
 from .gait_data import GaitData
 from .plots import (
@@ -80,7 +80,7 @@ def work_per_stride_j(cycles: _Cycles, leg: int, power_w: np.ndarray) -> tuple[f
     t = cycles.data.time_s
     pos, neg = [], []
     for start, end in stride_intervals_s(cycles.heel_strikes[leg], cycles.window):
-        inside = (t >= start) & (t <= end)
+        inside = time_span(t, start, end, include_end=True)
         pos.append(_trapezoid(np.maximum(power_w[inside], 0.0), t[inside]))
         neg.append(_trapezoid(np.minimum(power_w[inside], 0.0), t[inside]))
     if not pos:

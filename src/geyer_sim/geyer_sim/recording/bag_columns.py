@@ -59,9 +59,34 @@ class _Group:
     """Messages of one channel with one payload length: their layout, from the first one."""
 
     offsets: dict[str, tuple[int, str, int]]
-    structure: np.ndarray  # byte offsets of the string and length bytes
+    structure: np.ndarray  # byte offsets of the strings and sequence lengths (not padding)
     reference: np.ndarray  # those bytes in the first message
     example: int  # its index in _Channel.examples
+
+
+class _Store:
+    """Rows appended chunk by chunk into one array allocated for all of them (the message
+    indexes give the count): no second copy when done, no heap of small chunk arrays."""
+
+    def __init__(self, capacity: int) -> None:
+        self.capacity = capacity
+        self.array: np.ndarray | None = None
+        self.n = 0
+
+    def append(self, rows: np.ndarray) -> None:
+        if self.array is None:
+            self.array = np.empty((max(self.capacity, len(rows)), *rows.shape[1:]), dtype=rows.dtype)
+        if rows.shape[1:] != self.array.shape[1:]:
+            raise ColumnsUnavailable(f"field of {rows.shape[1:]} elements after {self.array.shape[1:]}")
+        if self.n + len(rows) > len(self.array):
+            self.array = np.concatenate((self.array[: self.n], rows))
+        else:
+            self.array[self.n : self.n + len(rows)] = rows
+        self.n += len(rows)
+
+    def result(self) -> np.ndarray:
+        out = self.array[: self.n]
+        return out.copy() if self.n < len(self.array) // 2 else out
 
 
 @dataclass
@@ -70,12 +95,16 @@ class _Channel:
     type_name: str
     paths: list[str]
     decode: Callable[[bytes], Any]
+    capacity: int = 0
     groups: dict[int, list[_Group | None]] = field(default_factory=dict)  # by payload length
-    times: list[np.ndarray] = field(default_factory=list)
-    parts: dict[str, list[np.ndarray]] = field(default_factory=dict)
-    layouts: list[np.ndarray] = field(default_factory=list)
+    stores: dict[str, _Store] = field(default_factory=dict)  # paths, "" = log times, "#" = layouts
     examples: list[Any] = field(default_factory=list)
     last_data: bytes | None = None
+
+    def store(self, key: str) -> _Store:
+        if key not in self.stores:
+            self.stores[key] = _Store(self.capacity)
+        return self.stores[key]
 
 
 def _decompress(compression: str, data: bytes, size: int) -> bytes:
@@ -131,6 +160,13 @@ def read_columns(
                   and (end_ns is None or c.message_start_time <= end_ns)]
         if any(not c.message_index_offsets for c in chunks):
             raise ColumnsUnavailable(f"{path}: chunks without message indexes")
+        for c in chunks:  # message counts per channel from the index offsets (15 + 16 n bytes each)
+            ends = sorted(c.message_index_offsets.values()) + [min(c.message_index_offsets.values())
+                                                                  + c.message_index_length]
+            for cid, at in c.message_index_offsets.items():
+                if (n, cid) in channels:
+                    following = ends[ends.index(at) + 1]
+                    channels[(n, cid)].capacity += max(0, (following - at - 15) // 16)
         plans.append((n, path, sorted(chunks, key=lambda c: c.chunk_start_offset)))
     total = sum(len(c) for _, _, c in plans) or 1
     done = 0
@@ -145,11 +181,16 @@ def read_columns(
     for ch in channels.values():
         if ch.last_data is None:
             continue
-        times = np.concatenate(ch.times)
-        order = np.argsort(times, kind="stable")  # several files: log-time order
-        fields = {p: np.concatenate(ch.parts[p])[order] for p in ch.paths}
-        col = Columns(ch.topic, ch.type_name, times[order], fields, np.concatenate(ch.layouts)[order],
-                      ch.examples, ch.decode(ch.last_data))
+        times = ch.stores.pop("").result()
+        # several files (or chunks out of order): log-time order; else no copy
+        order = None if np.all(times[1:] >= times[:-1]) else np.argsort(times, kind="stable")
+        fields = {}
+        for p in ch.paths:
+            column = ch.stores.pop(p).result()
+            fields[p] = column if order is None else column[order]
+        layouts = ch.stores.pop("#").result()
+        col = Columns(ch.topic, ch.type_name, times if order is None else times[order], fields,
+                      layouts if order is None else layouts[order], ch.examples, ch.decode(ch.last_data))
         if ch.topic in out:  # the same topic in several files
             raise ColumnsUnavailable(f"{bag}: {ch.topic} in several files")
         out[ch.topic] = col
@@ -180,7 +221,7 @@ def _read_chunk(stream: Any, index: Any, n: int, channels: dict[tuple[int, int],
         offsets = entries[:, 1].astype(np.int64)
         lengths = _gather(chunk, offsets + 1, "<u8", 1)[:, 0].astype(np.int64) - 22
         payload = offsets + _MESSAGE_HEAD
-        ch.times.append(entries[:, 0].astype(np.int64))
+        ch.store("").append(entries[:, 0].astype(np.int64))
         values = {p: [] for p in ch.paths}
         layout = np.zeros(len(entries), dtype=np.int64)
         for length in np.unique(lengths).tolist():
@@ -197,17 +238,20 @@ def _read_chunk(stream: Any, index: Any, n: int, channels: dict[tuple[int, int],
                 n_known += 1
                 if group is None:
                     continue
-                starts = payload[remaining]
-                match = np.ones(len(remaining), dtype=bool)
-                if len(group.structure):
-                    match = np.all(chunk[starts[:, None] + group.structure] == group.reference, axis=1)
+                messages = _rows(chunk, payload[remaining], length)  # (n, length) bytes, one copy
+                match = (messages[:, group.structure] == group.reference).all(axis=1)
                 rows_of_group = remaining[match]
                 remaining = remaining[~match]
+                if not len(rows_of_group):
+                    continue
                 layout[rows_of_group] = group.example
+                all_match = len(rows_of_group) == len(match)
                 for p in ch.paths:
-                    if len(rows_of_group):
-                        offset, dtype, count = group.offsets[p]
-                        values[p].append((rows_of_group, _gather(chunk, payload[rows_of_group] + offset, dtype, count)))
+                    offset, dtype, count = group.offsets[p]
+                    size = np.dtype(dtype).itemsize * count
+                    column = np.ascontiguousarray(messages[:, offset : offset + size] if all_match
+                                                  else messages[match, offset : offset + size])
+                    values[p].append((rows_of_group, column.view(dtype).reshape(len(rows_of_group), count)))
             for i in remaining.tolist():  # decoded on its own
                 decoded = ch.decode(chunk[payload[i] : payload[i] + lengths[i]].tobytes())
                 message = plain_message(decoded)
@@ -217,24 +261,30 @@ def _read_chunk(stream: Any, index: Any, n: int, channels: dict[tuple[int, int],
                     values[p].append((np.array([i]), _value_of(message, p)))
         for p in ch.paths:
             parts = values[p]
+            if len(parts) == 1 and len(parts[0][0]) == len(entries):  # one layout in the chunk
+                ch.store(p).append(parts[0][1])
+                continue
             width = max((v.shape[1] for _, v in parts), default=0)
             dtype = next((v.dtype for _, v in parts if v.size), np.float64)
             column = np.full((len(entries), width), np.nan if dtype.kind == "f" else 0, dtype=dtype)
             for at_rows, v in parts:
                 if v.shape[1] == width:
                     column[at_rows] = v
-            ch.parts.setdefault(p, []).append(column)
-        ch.layouts.append(layout)
+            ch.store(p).append(column)
+        ch.store("#").append(layout)
         ch.last_data = chunk[payload[-1] : payload[-1] + lengths[-1]].tobytes()
+
+
+def _rows(chunk: np.ndarray, starts: np.ndarray, width: int) -> np.ndarray:
+    """(n, width) bytes of ``chunk`` from each of ``starts``: one row index per message
+    (a strided view of overlapping windows), not one index per byte."""
+    return np.lib.stride_tricks.as_strided(chunk, shape=(len(chunk) - width + 1, width), strides=(1, 1),
+                                           writeable=False)[starts]
 
 
 def _gather(chunk: np.ndarray, starts: np.ndarray, dtype: str, count: int) -> np.ndarray:
     """(n, count) values of ``dtype`` at byte offsets ``starts`` of ``chunk``."""
-    size = np.dtype(dtype).itemsize * count
-    if not count:
-        return np.zeros((len(starts), 0), dtype=dtype)
-    raw = chunk[starts[:, None] + np.arange(size)]
-    return raw.view(dtype).reshape(len(starts), count)
+    return _rows(chunk, starts, np.dtype(dtype).itemsize * count).view(dtype).reshape(len(starts), count)
 
 
 def _value_of(message: Any, path: str) -> np.ndarray:
@@ -255,10 +305,10 @@ def _layout_of(ch: _Channel, data: bytes) -> _Group | None:
         return None
     if layout.size != len(data) or any(p not in layout.fields for p in ch.paths):
         return None
-    structure = np.array(layout.structure, dtype=np.int64)
-    reference = np.frombuffer(data, dtype=np.uint8)[structure] if len(structure) else np.zeros(0, np.uint8)
+    structure = np.array(layout.structure, dtype=np.intp)
     ch.examples.append(decoded)
-    return _Group({p: layout.fields[p] for p in ch.paths}, structure, reference, len(ch.examples) - 1)
+    return _Group({p: layout.fields[p] for p in ch.paths}, structure,
+                  np.frombuffer(data, dtype=np.uint8)[structure], len(ch.examples) - 1)
 
 
 def stamp_ns(columns: Columns, prefix: str = "header.stamp") -> np.ndarray:
