@@ -118,3 +118,71 @@ def test_missing_bag_and_topics(bags, tmp_path, capsys):
     assert cli.main(["analyze", str(baseline), "--baseline", str(partial), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "--baseline:" in err and "/walker/gait_phase" in err
+
+
+def _report(bag, out, *extra) -> dict:
+    assert cli.main(["analyze", str(bag), "--out", str(out), "--no-progress", *extra]) == 0
+    return json.loads((out / "summary.json").read_text())["walk"]
+
+
+def _walk_numbers(walk: dict) -> dict:
+    """The numbers of a walk's analysis, without what depends on the run's wall clock."""
+    gait = {k: v for k, v in walk["gait"].items() if k not in ("wall_time_s", "realtime_factor")}
+    return {**{k: walk[k] for k in ("assistance", "joint_work_per_stride", "metabolic")}, "gait": gait}
+
+
+def test_window_equals_the_analysis_of_the_shorter_walk(bags, tmp_path):
+    """--window 0:5 of a 6 s walk gives the numbers of the same walk simulated for 5 s; a
+    window later in the walk analyses that part only."""
+    assisted, _, _ = bags
+    short = tmp_path / "short"
+    assert cli.main(["simulate", "--duration", "5", "--no-progress", "--controller", "time_profile",
+                     "--record", str(short)]) == 0
+    whole = _report(short, tmp_path / "short_report")
+    windowed = _report(assisted, tmp_path / "window_report", "--window", "0:5")
+    assert _walk_numbers(windowed) == _walk_numbers(whole)
+    assert windowed["gait"]["duration_s"] == pytest.approx(5.0)
+    later = _report(assisted, tmp_path / "later_report", "--window", "2.5:")
+    assert 2.5 <= later["gait"]["steady_window_s"][0] < later["gait"]["steady_window_s"][1] <= 6.0
+    assert later["gait"]["duration_s"] == pytest.approx(3.5)
+    assert later["source"]["notes"][-1] == "window 2.5–6 s of the bag"
+
+
+@pytest.mark.parametrize("window", ["5:3", "0:100", "-1:2", "3", "a:b"])
+def test_bad_window(bags, tmp_path, capsys, window):
+    assisted, _, _ = bags
+    assert cli.main(["analyze", str(assisted), "--out", str(tmp_path / "o"), f"--window={window}"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert err.startswith("geyer-sim: error: --window: got") and "0.000 <= START < END <= 6.000" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_index_reader_equals_decoding_every_message(bags, monkeypatch):
+    """The column reader (MCAP index, NumPy) gives the arrays of decoding every message
+    (the path of truncated and sqlite3 bags), for both bags and with a window."""
+    import dataclasses
+
+    from geyer_sim.recording import bag_columns
+
+    def unavailable(*args, **kwargs):
+        raise bag_columns.ColumnsUnavailable("decode every message")
+
+    assisted, baseline, _ = bags
+    for bag, window in ((assisted, None), (baseline, None), (assisted, (1.5, 4.25))):
+        fast = read_gait_data(bag, window_s=window)
+        with monkeypatch.context() as m:
+            m.setattr(bag_columns, "read_columns", unavailable)
+            slow = read_gait_data(bag, window_s=window)
+        assert fast.extra["read"] == "mcap index (columns)" and slow.extra["read"] == "decoded message by message"
+        for f in dataclasses.fields(fast):
+            a, b = getattr(fast, f.name), getattr(slow, f.name)
+            if isinstance(a, np.ndarray):
+                np.testing.assert_array_equal(a, b, err_msg=f.name)
+            elif f.name != "extra":
+                assert a == b or (isinstance(a, float) and np.isnan(a) and np.isnan(b)), f.name
+        for key, value in fast.extra.items():
+            if isinstance(value, np.ndarray):
+                np.testing.assert_array_equal(value, slow.extra[key], err_msg=key)
+            elif key != "read":
+                assert value == slow.extra[key], key

@@ -165,3 +165,33 @@ def test_headless_bags_offer_the_walker_nodes_state_qos():
     from geyer_sim.recording import headless
 
     assert headless.STATE_DEPTH == common.STATE_DEPTH == common.STATE_QOS.depth
+
+
+def test_streamed_bag_equals_the_bag_of_the_finished_run(run, tmp_path):
+    """``simulate --record`` writes the bag while walking (``Simulation.run(on_rows=...)``);
+    it holds the messages ``record_simulation`` writes from the finished run, byte for byte,
+    but for the status ``real_time_factor`` (the run's so far vs the whole run's)."""
+    import math
+
+    from geyer_sim import cli
+
+    _, bag, _ = run
+    streamed = tmp_path / "streamed"
+    assert cli.main(["simulate", "--duration", str(DURATION_S), "--controller", "time_profile",
+                     "--record", str(streamed), "--no-progress"]) == 0
+
+    def messages(path):
+        out = {}
+        for m in read_messages(path, decode=True):
+            if m.topic.endswith("/status"):
+                fields = {f: getattr(m.message, f) for f in m.message.__slots__ if f not in ("real_time_factor", "header")}
+                value = {k: "nan" if isinstance(v, float) and math.isnan(v) else v for k, v in fields.items()}
+            else:
+                value = bytes(m.data)
+            out.setdefault(m.topic, []).append((m.timestamp_ns, value))
+        return out
+
+    mine, theirs = messages(streamed), messages(bag)
+    assert mine.keys() == theirs.keys()
+    for topic in mine:
+        assert mine[topic] == theirs[topic], topic

@@ -14,6 +14,12 @@ What is checked and why:
   one answer per applied tick (the walker records itself), no lockstep miss: otherwise a tick-by-tick comparison is meaningless.
 * ``test_identical_until_the_assistance_starts``: before any torque is applied the two
   walks are bit-identical (same core, same initial state, same recording of the state).
+* ``test_headless_bag_is_the_walkers_message_by_message``: one serialization for both
+  (``nodes/state_cdr.py``, ``nodes/markers_cdr.py``): every state message and marker frame
+  of the headless bag is the walker's, byte for byte at the same log time; the statuses
+  are the same but for ``real_time_factor`` (wall clock), the answers the same decoded
+  (the controller node serializes its own, padding included); ``/clock`` is only in the
+  headless bag (the walker does not record it).
 * ``test_ros_graph_equals_headless_cli``: the contract itself (docs/ARCHITECTURE.md:
   "Lockstep semantics, identical headless and in ROS"): torques and joint angles equal to
   1e-12 at every tick. This found two differences, now removed: the node computed time as
@@ -64,6 +70,7 @@ class Runs:
     ros: BagSeries
     headless_cli: BagSeries
     launch_output: str
+    bags: tuple[Path, Path]  # the walker's own bag, the headless one
 
 
 def _load(bag: Path) -> BagSeries:
@@ -114,7 +121,7 @@ def runs(request, tmp_path_factory) -> Runs:
         simulate += ["--controller-param", f"{key}={value}"]
     launch_out = _run(launch, env)
     _run(simulate, env)
-    return Runs(name, _load(tmp / "ros"), _load(tmp / "headless"), launch_out)
+    return Runs(name, _load(tmp / "ros"), _load(tmp / "headless"), launch_out, (tmp / "ros", tmp / "headless"))
 
 
 def _max_diff(a: dict[int, np.ndarray], b: dict[int, np.ndarray], stamps) -> tuple[float, int | None]:
@@ -152,6 +159,42 @@ def test_identical_until_the_assistance_starts(runs: Runs) -> None:
         assert np.array_equal(ros.position_rad[ns], cli.position_rad[ns]), ns * 1e-9
         if ns < onset:
             assert np.array_equal(ros.torque_nm[ns], cli.torque_nm[ns]), ns * 1e-9
+
+
+def _plain(message, drop: tuple[str, ...] = ()) -> object:
+    """A decoded message as comparable values (NaN equal to NaN), without the fields ``drop``."""
+    import math
+
+    from geyer_sim.recording.cdr_template import plain_message
+
+    def fix(value):
+        if isinstance(value, dict):
+            return {k: fix(v) for k, v in value.items() if k not in drop}
+        if isinstance(value, list):
+            return [fix(v) for v in value]
+        return "nan" if isinstance(value, float) and math.isnan(value) else value
+
+    return fix(plain_message(message))
+
+
+def test_headless_bag_is_the_walkers_message_by_message(runs: Runs) -> None:
+    walker_bag, headless_bag = runs.bags
+    walker, headless = {}, {}
+    for bag, out in ((walker_bag, walker), (headless_bag, headless)):
+        for m in read_messages(bag):
+            out.setdefault(m.topic, []).append((m.timestamp_ns, bytes(m.data)))
+    assert set(headless) == {*walker, "/clock"}
+    for topic in ("joint_states", "grf/left", "grf/right", "gait_phase", "muscles", "markers"):
+        mine, theirs = headless[f"/walker/{topic}"], walker[f"/walker/{topic}"]
+        assert len(mine) == len(theirs), topic
+        first = next((i for i, (a, b) in enumerate(zip(mine, theirs, strict=True)) if a != b), None)
+        assert first is None, f"/walker/{topic}: message {first} (t = {mine[first][0] * 1e-9:.3f} s) differs"
+    decoded = {}
+    for bag in runs.bags:
+        for m in read_messages(bag, topics=["/walker/status", "/walker/assist_torque"], decode=True):
+            decoded.setdefault((bag, m.topic), []).append((m.timestamp_ns, _plain(m.message, ("real_time_factor",))))
+    for topic in ("/walker/status", "/walker/assist_torque"):
+        assert decoded[(headless_bag, topic)] == decoded[(walker_bag, topic)], topic
 
 
 def test_ros_graph_equals_headless_cli(runs: Runs) -> None:
