@@ -5,8 +5,13 @@
 
 Reads rosbag2 bags written by the project's recorder, by ``geyer-sim simulate --record``
 (:mod:`geyer_sim.recording.headless`) and by ``ros2 bag record`` of the walker topics:
-MCAP through :func:`geyer_sim.recording.read_messages` (also crash-truncated files), other
-storage (sqlite3) through ``rosbags`` if installed. Decoding uses the schemas in the bag.
+complete MCAP files through their index into NumPy columns
+(:func:`geyer_sim.recording.bag_columns.read_columns`: the numbers of decoding every
+message, ≈ 1 µs a message instead of 30-200), crash-truncated MCAP files through
+:func:`geyer_sim.recording.read_messages`, other storage (sqlite3) through ``rosbags`` if
+installed, both message by message. Decoding uses the schemas in the bag.
+``window_s=(start, end)`` keeps the samples stamped within it; where the log times are the
+stamps (the walker's and the headless bags) only the chunks of the window are read.
 
 Time base: ``header.stamp`` (simulation time) of ``joint_states``; the other state topics
 are matched to it by stamp (zero-order hold if a sample is missing), so a wall-clock
@@ -66,6 +71,7 @@ class BagInfo:
     counts: dict[str, int]
     custom_data: dict[str, str] = field(default_factory=dict)
     storage: str = "mcap"
+    log_range_ns: tuple[int, int] | None = None  # first and last log time (complete MCAP files)
 
 
 def _metadata(path: Path) -> dict[str, Any]:
@@ -104,11 +110,14 @@ def bag_info(bag: str | os.PathLike[str]) -> BagInfo:
         raise BagDataError(f"not a rosbag2 bag (no .mcap or .db3 file): {path}")
     topics: dict[str, str] = {}
     counts: dict[str, int] = {}
+    ranges: list[tuple[int, int]] = []
     for f in files:
         if has_summary(f):
             with open(f, "rb") as stream:
                 summary = make_reader(stream).get_summary()
             stats = summary.statistics.channel_message_counts if summary.statistics else {}
+            if summary.statistics and summary.statistics.message_count:
+                ranges.append((summary.statistics.message_start_time, summary.statistics.message_end_time))
             for cid, ch in summary.channels.items():
                 schema = summary.schemas.get(ch.schema_id)
                 topics[ch.topic] = schema.name if schema else ""
@@ -119,7 +128,9 @@ def bag_info(bag: str | os.PathLike[str]) -> BagInfo:
             for m in read_messages(f):
                 topics.setdefault(m.topic, m.type)
                 counts[m.topic] = counts.get(m.topic, 0) + 1
-    return BagInfo(path, topics, counts, custom, "mcap")
+    complete = len(ranges) == len(files)
+    log_range = (min(r[0] for r in ranges), max(r[1] for r in ranges)) if complete and ranges else None
+    return BagInfo(path, topics, counts, custom, "mcap", log_range)
 
 
 def find_namespace(info: BagInfo, namespace: str | None = None) -> str:
@@ -376,11 +387,13 @@ def _read_topics(
     how = "mcap index (columns)"
     if not _use_rosbags(info.path):
         margin = int(ASSIST_TIMEOUT_S * 1e9) + 1
+        # skip chunks outside the window only where log times are the stamps
+        by_log_time = window_ns is not None and _stamp_range(info, ns)[2]
         try:
             columns = read_columns(
                 info.path, {f"{ns}/{k}": v for k, v in wanted.items()},
-                start_ns=None if window_ns is None else window_ns[0] - margin,
-                end_ns=None if window_ns is None else window_ns[1] + margin, progress=progress)
+                start_ns=window_ns[0] - margin if by_log_time else None,
+                end_ns=window_ns[1] + margin if by_log_time else None, progress=progress)
         except ColumnsUnavailable:
             columns = None
         if columns is not None:
@@ -401,24 +414,40 @@ def _read_topics(
     return topics, how
 
 
-def bag_time_range_s(bag: str | os.PathLike[str], namespace: str | None = None) -> tuple[float, float]:
-    """First and last ``joint_states`` stamp of a bag, s (for checking ``--window``)."""
-    info = bag_info(bag)
-    ns = find_namespace(info, namespace)
+def _stamp_range(info: BagInfo, ns: str) -> tuple[int, int, bool]:
+    """(first, last ``joint_states`` stamp in ns, logged in simulation time): from the first
+    and last chunks only where the index allows (log time = stamp: the walker's and the
+    headless recorder's bags; then a window may skip chunks by log time)."""
     from geyer_sim.recording.bag_columns import (
         ColumnsUnavailable,
         read_columns,
         stamp_ns,
     )
 
-    try:
-        col = read_columns(info.path, {f"{ns}/joint_states": _STAMP})[f"{ns}/joint_states"]
-        t = stamp_ns(col)
-    except (ColumnsUnavailable, KeyError):
-        t = np.array([_ns(m.header.stamp) for _, _, m in iter_decoded(info.path, [f"{ns}/joint_states"])])
+    topic = f"{ns}/joint_states"
+    if info.log_range_ns is not None and not _use_rosbags(info.path):
+        try:
+            ends = []
+            for at in info.log_range_ns:
+                col = read_columns(info.path, {topic: _STAMP}, start_ns=at, end_ns=at)[topic]
+                ends.append((stamp_ns(col), col.log_time_ns))
+            (first_stamps, first_logs), (last_stamps, last_logs) = ends
+            sim_time = bool(np.array_equal(first_stamps, first_logs) and np.array_equal(last_stamps, last_logs))
+            if sim_time:
+                return int(first_stamps.min()), int(last_stamps.max()), True
+        except (ColumnsUnavailable, KeyError):
+            pass
+    t = np.array([_ns(m.header.stamp) for _, _, m in iter_decoded(info.path, [topic])], dtype=np.int64)
     if not len(t):
-        raise BagDataError(f"bag {info.path}: {ns}/joint_states has no messages")
-    return float(t.min()) * 1e-9, float(t.max()) * 1e-9
+        raise BagDataError(f"bag {info.path}: {topic} has no messages")
+    return int(t.min()), int(t.max()), False
+
+
+def bag_time_range_s(bag: str | os.PathLike[str], namespace: str | None = None) -> tuple[float, float]:
+    """First and last ``joint_states`` stamp of a bag, s (for checking ``--window``)."""
+    info = bag_info(bag)
+    first, last, _ = _stamp_range(info, find_namespace(info, namespace))
+    return first * 1e-9, last * 1e-9
 
 
 def read_gait_data(
