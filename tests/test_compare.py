@@ -137,3 +137,25 @@ def test_bad_input_exits_2_naming_the_key(args, expected, capsys):
     assert err.startswith("geyer-sim: error: ") and "\n" not in err
     for text in expected:
         assert text in err
+
+
+def test_record_writes_both_walks(tmp_path):
+    """compare --record DIR: DIR/unassisted and DIR/assisted, the bags simulate --record
+    writes of the same walks (every message but the status real_time_factor)."""
+    from geyer_sim.recording import read_messages
+
+    bags = tmp_path / "bags"
+    code, stdout = _compare(["--controller", "time_profile", "--duration", "4", "--record", str(bags)])
+    assert code == 0 and stdout.count("bag: ") == 2
+    single = tmp_path / "single"
+    assert cli.main(["simulate", "--duration", "4", "--controller", "time_profile", "--no-progress",
+                     "--record", str(single)]) == 0
+
+    def state(bag):
+        return [(m.topic, m.timestamp_ns, bytes(m.data)) for m in read_messages(bag) if not m.topic.endswith("status")]
+
+    assert state(bags / "assisted") == state(single)
+    topics = {m.topic for m in read_messages(bags / "unassisted")}
+    assert "/walker/assist_torque" not in topics and "/walker/joint_states" in topics
+    code, _ = _compare(["--controller", "time_profile", "--duration", "4", "--record", str(bags)])
+    assert code == 2  # an existing directory is refused

@@ -70,19 +70,31 @@ def add_compare_parser(subparsers: Any) -> None:
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help=f"write {JSON_NAME} and {FIGURE_NAME} into DIR")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--record", type=Path, default=None, metavar="DIR",
+                   help="also write both walks as rosbag2 (MCAP) bags DIR/unassisted and DIR/assisted "
+                   "(DIR must not exist), as simulate --record does")
     p.set_defaults(func=cmd_compare)
 
 
-def _run(sim: Any, duration_s: float, hook: Any, period_s: float, progress: bool) -> Any:
+def _run(sim: Any, duration_s: float, hook: Any, period_s: float, progress: bool, recorder: Any = None) -> Any:
     from .cli import _Progress
+    from .cli_bags import finish_recording, rows_sink
 
     bar = _Progress(sim.time_s, duration_s, enabled=progress)
     try:
         if hook is None:
-            return sim.run(duration_s, progress=bar)
-        return sim.run(duration_s, assist=hook, control_period_s=period_s, progress=bar)
+            result = sim.run(duration_s, progress=bar, on_rows=rows_sink(recorder, sim))
+        else:
+            result = sim.run(duration_s, assist=hook, control_period_s=period_s, progress=bar,
+                             on_rows=rows_sink(recorder, sim))
+    except BaseException:
+        if recorder is not None:
+            recorder.close()
+        raise
     finally:
         bar.close()
+    finish_recording(recorder, result)
+    return result
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -105,8 +117,16 @@ def cmd_compare(args: argparse.Namespace) -> int:
         )
     params, controller, hook, assisted_sim = _prepare_simulate(args)
     progress = not args.no_progress and args.duration >= PROGRESS_MIN_DURATION_S
-    unassisted = _run(Simulation(params), args.duration, None, 0.0, progress)
-    assisted = _run(assisted_sim, args.duration, hook, controller.control_period_s, progress)
+    unassisted_sim = Simulation(params)
+    recorders = [None, None]
+    if args.record is not None:
+        from .cli_bags import check_record_target, start_recording
+
+        check_record_target(args)
+        recorders = [start_recording(args, unassisted_sim, None, args.record / "unassisted"),
+                     start_recording(args, assisted_sim, controller, args.record / "assisted")]
+    unassisted = _run(unassisted_sim, args.duration, None, 0.0, progress, recorders[0])
+    assisted = _run(assisted_sim, args.duration, hook, controller.control_period_s, progress, recorders[1])
 
     report = compare_walks(unassisted, assisted, start_after_s=args.window_start)
     report["inputs"] = {
