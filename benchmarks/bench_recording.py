@@ -12,7 +12,8 @@
    1 GB for a 10-minute bag).
 
 Every command is a fresh process (imports and the numba cache load included, as a user
-sees it); peak RSS is the child's own ``ru_maxrss`` (``os.wait4``). ``--geyer-sim`` runs
+sees it); peak RSS is the child's own ``ru_maxrss`` and CPU its user + system time
+(``os.wait4``; on a loaded machine the CPU share is the steadier figure). ``--geyer-sim`` runs
 another installation, e.g. the code before a change, for before/after numbers.
 """
 
@@ -34,8 +35,8 @@ TARGET_ANALYZE_S = 30.0
 TARGET_ANALYZE_RSS_MB = 1024.0
 
 
-def run(cmd: list[str]) -> tuple[float, float]:
-    """(wall s, peak RSS MB) of one command; its output is discarded, a failure raises."""
+def run(cmd: list[str]) -> tuple[float, float, float]:
+    """(wall s, peak RSS MB, CPU s) of one command; its output is discarded, a failure raises."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     _, status, usage = os.wait4(proc.pid, 0)
@@ -44,7 +45,7 @@ def run(cmd: list[str]) -> tuple[float, float]:
     proc.returncode = os.waitstatus_to_exitcode(status)
     if proc.returncode != 0:
         raise RuntimeError(f"{cmd} exited {proc.returncode}:\n{err[-2000:]}")
-    return wall, usage.ru_maxrss / 1024.0
+    return wall, usage.ru_maxrss / 1024.0, usage.ru_utime + usage.ru_stime
 
 
 def main() -> int:
@@ -69,26 +70,29 @@ def main() -> int:
                 recorded.append(run([*base, "--record", str(bag)]))
                 size_mb = sum(p.stat().st_size for p in bag.iterdir()) / 1e6
                 shutil.rmtree(bag)
-            p_wall, r_wall = statistics.median(w for w, _ in plain), statistics.median(w for w, _ in recorded)
-            p_rss, r_rss = max(m for _, m in plain), max(m for _, m in recorded)
+            p_wall, r_wall = statistics.median(w for w, _, _ in plain), statistics.median(w for w, _, _ in recorded)
+            p_rss, r_rss = max(m for _, m, _ in plain), max(m for _, m, _ in recorded)
+            p_cpu, r_cpu = statistics.median(c for *_, c in plain), statistics.median(c for *_, c in recorded)
             share = (r_wall - p_wall) / p_wall
             print(f"simulate {duration:g} s: {p_wall:.1f} s wall, {p_rss:.0f} MB peak; with --record "
                   f"{r_wall:.1f} s, {r_rss:.0f} MB ({size_mb:.0f} MB bag): recording costs {100 * share:+.0f} % "
                   f"of the run (target <= {100 * TARGET_RECORD_SHARE:.0f} %: "
                   f"{'ok' if share <= TARGET_RECORD_SHARE else 'MISSED'}; runs: "
-                  f"{', '.join(f'{w:.1f}' for w, _ in plain)} / {', '.join(f'{w:.1f}' for w, _ in recorded)} s)")
+                  f"{', '.join(f'{w:.1f}' for w, *_ in plain)} / {', '.join(f'{w:.1f}' for w, *_ in recorded)} s); "
+                  f"CPU {p_cpu:.1f} s / {r_cpu:.1f} s ({100 * (r_cpu - p_cpu) / p_cpu:+.0f} %)")
         if args.analyze_duration > 0 or args.analyze_bag is not None:
             bag = args.analyze_bag
             if bag is None:
                 bag = Path(tmp) / "long_bag"
-                wall, _ = run([exe, "simulate", "--duration", f"{args.analyze_duration:g}", "--no-progress",
+                wall, _, _ = run([exe, "simulate", "--duration", f"{args.analyze_duration:g}", "--no-progress",
                                "--record", str(bag)])
                 print(f"recorded {args.analyze_duration:g} s in {wall:.0f} s")
             size_mb = sum(p.stat().st_size for p in Path(bag).iterdir()) / 1e6
-            wall, rss = run([exe, "analyze", str(bag), "--out", str(Path(tmp) / "report")])
+            wall, rss, cpu = run([exe, "analyze", str(bag), "--out", str(Path(tmp) / "report")])
             print(f"analyze ({size_mb:.0f} MB bag): {wall:.1f} s wall (target <= {TARGET_ANALYZE_S:g} s: "
                   f"{'ok' if wall <= TARGET_ANALYZE_S else 'MISSED'}), {rss:.0f} MB peak (target <= "
-                  f"{TARGET_ANALYZE_RSS_MB:g} MB: {'ok' if rss <= TARGET_ANALYZE_RSS_MB else 'MISSED'})")
+                  f"{TARGET_ANALYZE_RSS_MB:g} MB: {'ok' if rss <= TARGET_ANALYZE_RSS_MB else 'MISSED'}), "
+                  f"{cpu:.1f} s CPU")
     return 0
 
 
