@@ -312,7 +312,8 @@ class HeadlessRecorder:
         else:
             answered = np.zeros(m, dtype=bool)
             accepted_before = np.zeros(m, dtype=np.int64)
-        data, lengths, channels, record_times = self._rows.records(block, time_ns, present)
+        data, lengths, channels, record_times = self._rows.records(
+            block, time_ns, None if present.all() else present)
         # markers and status go after a tick's state messages, before its answer (as in the node)
         records_before = np.cumsum(n_state + answered) - (n_state + answered)
         state_bytes = int(self._rows.record_lengths[:n_state].sum())
