@@ -172,8 +172,10 @@ class _ReadProgress:
                 return
             self._bar = tqdm(total=100, desc=f"reading {self._bag.name}", file=sys.stderr,
                              bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
-        self._bar.n = round(100 * fraction)
-        self._bar.refresh()
+        percent = round(100 * fraction)
+        if percent != self._bar.n:  # one refresh per percent, not per chunk
+            self._bar.n = percent
+            self._bar.refresh()
 
     def close(self) -> None:
         if self._bar is not None:
