@@ -52,7 +52,8 @@ def run(cmd: list[str]) -> tuple[float, float, float]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--durations", type=float, nargs="+", default=[30.0, 300.0], metavar="S")
+    parser.add_argument("--durations", type=float, nargs="*", default=[30.0, 300.0], metavar="S",
+                        help="walk lengths to time with and without --record (none: only analyze)")
     parser.add_argument("--repeat", type=int, default=3, help="runs per case (median printed)")
     parser.add_argument("--analyze-duration", type=float, default=600.0, metavar="S",
                         help="length of the analysed bag, s (0: skip)")
