@@ -178,6 +178,8 @@ def _plain(message, drop: tuple[str, ...] = ()) -> object:
 
 
 def test_headless_bag_is_the_walkers_message_by_message(runs: Runs) -> None:
+    # the same walk only without a lockstep miss (a missed answer is a different walk)
+    assert '"lockstep_misses": 0' in runs.launch_output, runs.launch_output[-3000:]
     walker_bag, headless_bag = runs.bags
     walker, headless = {}, {}
     for bag, out in ((walker_bag, walker), (headless_bag, headless)):
