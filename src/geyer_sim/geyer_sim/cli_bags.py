@@ -42,26 +42,45 @@ def check_record_target(args: argparse.Namespace) -> None:
         raise _cli_error(f"--record: {path} already exists, can't overwrite an existing bag")
 
 
-def record_run(args: argparse.Namespace, result: Any, initial_row: Any, controller: Any) -> None:
-    """Write the headless run as a bag (after ``simulate``); prints the path and cost."""
-    from .recording.headless import record_simulation
+def start_recording(args: argparse.Namespace, sim: Any, controller: Any, path: Path | None = None) -> Any:
+    """A :class:`~geyer_sim.recording.headless.HeadlessRecorder` of the walk ``sim`` is about
+    to run (at its t = 0 state), into ``path`` (default ``--record``); None without ``--record``.
+    Pass ``rows_sink(recorder, sim)`` as ``Simulation.run(on_rows=...)``."""
+    from .recording.headless import HeadlessRecorder
 
+    path = path if path is not None else getattr(args, "record", None)
+    if path is None:
+        return None
     custom = {"geyer_sim.params": str(args.params or "simulink")}
     if controller is not None:
         custom["geyer_sim.controller"] = str(args.controller)
     try:
-        stats = record_simulation(
-            result, args.record, initial_row=initial_row,
+        return HeadlessRecorder(
+            path, sim.params, sim.state_row.copy(),
             controller_source=getattr(controller, "source_id", None) if controller is not None else None,
             controller_joints=tuple(controller.joint_names) if controller is not None else None,
             controller_period_s=controller.control_period_s if controller is not None else None,
-            custom_data=custom,
+            row_period_s=sim.record_every * sim.constants.dt, custom_data=custom,
         )
     except FileExistsError as exc:
         raise _cli_error(f"--record: {exc.strerror}") from None
+
+
+def rows_sink(recorder: Any, sim: Any) -> Any:
+    """``Simulation.run(on_rows=...)`` feeding ``recorder`` (None: no recording)."""
+    if recorder is None:
+        return None
+    return lambda rows: recorder.add_rows(rows, sim.events)
+
+
+def finish_recording(recorder: Any, result: Any) -> None:
+    """Close the bag of a finished run; prints the path and what writing it cost."""
+    if recorder is None:
+        return
+    stats = recorder.finish(result)
     total = sum(stats.message_counts.values())
-    print(f"bag: {stats.path} ({total} messages, {stats.bytes_written / 1e6:.1f} MB, "
-          f"written in {stats.wall_time_s:.1f} s)")
+    print(f"bag: {stats.path} ({total} messages, {stats.bytes_written / 1e6:.1f} MB; "
+          f"writing took {stats.wall_time_s:.1f} s of the run)")
 
 
 # ---- analyze -----------------------------------------------------------------------------
@@ -82,16 +101,85 @@ def add_analyze_parser(subparsers: Any) -> None:
     p.add_argument("--body-mass", type=float, default=None, metavar="KG",
                    help="body mass for cost of transport and per-kg values "
                    "(default: from the bag's metadata, else 80 kg)")
+    p.add_argument("--window", default=None, metavar="START:END",
+                   help="analyse only the samples stamped START..END s (sim time) of the bag (and of "
+                   "--baseline); either side may be left out (5: or :60)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(func=cmd_analyze)
+
+
+def parse_window(text: str, bag: Path, namespace: str | None, option: str = "--window") -> tuple[float, float]:
+    """``START:END`` (s) → (start, end) within the bag's joint_states stamps; CliError if not."""
+    import math
+
+    from .analysis.bag_data import BagDataError, bag_time_range_s
+
+    try:
+        first, last = bag_time_range_s(bag, namespace)
+    except BagDataError as exc:
+        raise _cli_error(str(exc)) from None
+    allowed = f"allowed: START:END s with {first:.3f} <= START < END <= {last:.3f} (the bag {bag})"
+    start_text, sep, end_text = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        start = float(start_text) if start_text.strip() else first
+        end = float(end_text) if end_text.strip() else last
+    except ValueError:
+        raise _cli_error(f"{option}: got {text!r}, {allowed}") from None
+    tolerance = 1e-9
+    if not (math.isfinite(start) and math.isfinite(end) and first - tolerance <= start < end <= last + tolerance):
+        raise _cli_error(f"{option}: got {text}, {allowed}")
+    return start, end
 
 
 def _read(bag: Path, args: argparse.Namespace, option: str = "") -> Any:
     from .analysis.bag_data import BagDataError, read_gait_data
 
+    window = parse_window(args.window, bag, args.namespace, f"{option}--window") if args.window else None
+    progress = _ReadProgress(bag, enabled=not args.no_progress)
     try:
-        return read_gait_data(bag, namespace=args.namespace, body_mass_kg=args.body_mass)
+        return read_gait_data(bag, namespace=args.namespace, body_mass_kg=args.body_mass,
+                              window_s=window, fields="report", progress=progress)
     except BagDataError as exc:
         raise _cli_error(f"{option}{exc}") from None
+    finally:
+        progress.close()
+
+
+class _ReadProgress:
+    """A bar on stderr while a bag is read (from the first second on; no-op without tqdm)."""
+
+    def __init__(self, bag: Path, enabled: bool) -> None:
+        import time
+
+        self._bag, self._enabled, self._bar = bag, enabled, None
+        self._t0 = time.perf_counter()
+
+    def __call__(self, fraction: float) -> None:
+        import sys
+        import time
+
+        if not self._enabled:
+            return
+        if self._bar is None:
+            if time.perf_counter() - self._t0 < 1.0:
+                return
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                self._enabled = False
+                return
+            self._bar = tqdm(total=100, desc=f"reading {self._bag.name}", file=sys.stderr,
+                             bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
+        percent = round(100 * fraction)
+        if percent != self._bar.n:  # one refresh per percent, not per chunk
+            self._bar.n = percent
+            self._bar.refresh()
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
