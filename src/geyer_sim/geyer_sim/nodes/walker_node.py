@@ -77,7 +77,7 @@ import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterType, SetParametersResult
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -92,6 +92,7 @@ from geyer_msgs.msg import (
     WalkerStatus,
 )
 
+from ..model.sensors import JOINT_NAMES
 from ..model.simulation import body_points_of
 from ..recording import COMPRESSIONS
 from . import common as c
@@ -100,6 +101,7 @@ from .core_pipeline import CoreTicks
 from .markers_cdr import MarkerArrayCdr
 from .state_cdr import GAIT_FIELDS, MUSCLE_FIELDS, StateCdr, status_cdr  # noqa: F401 - re-exported
 from .tick_state import (
+    TRUNK_JOINT_NAME,
     StrideSpeed,
     TickState,
     ground_line,
@@ -704,7 +706,6 @@ class WalkerNode(Node):
         while not (self._stop.requested or self.reset_requested):
             self._idle(state)  # hold
         return state if self._stop.requested else self._restart()
-
 
 
 class DeviceTopics:
