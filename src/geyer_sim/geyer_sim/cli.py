@@ -31,7 +31,9 @@ from .cli_bags import (
     add_animate_parser,
     add_record_option,
     check_record_target,
-    record_run,
+    finish_recording,
+    rows_sink,
+    start_recording,
 )
 from .cli_common import EXIT_OK, EXIT_USAGE, CliError
 from .cli_compare import add_compare_parser
@@ -238,6 +240,12 @@ def _json_value(value: Any) -> Any:
     return value
 
 
+def add_device_option(p: Any) -> None:
+    p.add_argument("--device", default=None, metavar="FILE|NAME",
+                   help="device (exoskeleton) between controller and joints: a YAML file or a shipped "
+                        "one (hip_exo, ankle_exo, ankle_emulator); default: the ideal device")
+
+
 # ---- simulate --------------------------------------------------------------------------
 def add_simulate_parser(subparsers: Any) -> None:
     p = subparsers.add_parser(
@@ -266,6 +274,7 @@ def add_simulate_parser(subparsers: Any) -> None:
     p.add_argument("--controller-params", type=Path, default=None, metavar="FILE.yaml",
                    help="controller parameters from a ROS parameter file (e.g. an optimisation's "
                    "best_controller.yaml); --controller-param wins")
+    add_device_option(p)
     p.add_argument("--summary", type=Path, default=None, metavar="FILE.json",
                    help="write the summary as JSON")
     p.add_argument("--plots", type=Path, default=None, metavar="DIR",
@@ -279,6 +288,7 @@ def add_simulate_parser(subparsers: Any) -> None:
 
 def _prepare_simulate(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
     """Validate the inputs and build (params, controller, hook, simulation); CliError if bad."""
+    from geyer_sim.model.device import load_device
     from geyer_sim.model.parameters import load_parameters
     from geyer_sim.model.simulation import Simulation
 
@@ -296,7 +306,8 @@ def _prepare_simulate(args: argparse.Namespace) -> tuple[Any, Any, Any, Any]:
                 parse_assignment(t, "--controller-param") for t in args.controller_param
             )
             controller, hook = _load_controller(args.controller, controller_params, from_file)
-        sim = Simulation(params)
+        device = None if args.device is None else load_device(args.device)
+        sim = Simulation(params, device=device)
     except CliError:
         raise
     except ValueError as exc:  # ParameterError and the controllers' validation errors
@@ -309,7 +320,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     params, controller, hook, sim = _prepare_simulate(args)
     check_record_target(args)
-    initial_row = sim.state_row.copy()  # the t = 0 state, first message of a --record bag
+    recorder = start_recording(args, sim, controller)  # --record: the bag is written while walking
     progress = _Progress(
         sim.time_s, args.duration,
         enabled=not args.no_progress and args.duration >= PROGRESS_MIN_DURATION_S,
@@ -318,10 +329,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         if hook is not None:
             result = sim.run(
                 args.duration, assist=hook, control_period_s=controller.control_period_s,
-                progress=progress,
+                progress=progress, on_rows=rows_sink(recorder, sim),
             )
         else:
-            result = sim.run(args.duration, progress=progress)
+            result = sim.run(args.duration, progress=progress, on_rows=rows_sink(recorder, sim))
+    except BaseException:
+        if recorder is not None:
+            recorder.close()  # what was written stays readable
+        raise
     finally:
         progress.close()
 
@@ -331,7 +346,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         "set": list(args.set),
         "terrain": args.terrain or str(params["terrain.kind"]),
         "requested_duration_s": args.duration,
+        "device": args.device,
     }
+    if sim.device is not None:
+        from geyer_sim.analysis.gait import device_summary
+
+        summary["device"] = device_summary(result, sim.device)
     if controller is not None:
         summary["controller"] = {
             "name": args.controller,
@@ -354,8 +374,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from geyer_sim.analysis.export import write_timeseries_csv
 
         print(f"csv: {write_timeseries_csv(result, args.csv)}")
-    if args.record is not None:
-        record_run(args, result, initial_row, controller)
+    finish_recording(recorder, result)
     return EXIT_OK
 
 

@@ -42,26 +42,45 @@ def check_record_target(args: argparse.Namespace) -> None:
         raise _cli_error(f"--record: {path} already exists, can't overwrite an existing bag")
 
 
-def record_run(args: argparse.Namespace, result: Any, initial_row: Any, controller: Any) -> None:
-    """Write the headless run as a bag (after ``simulate``); prints the path and cost."""
-    from .recording.headless import record_simulation
+def start_recording(args: argparse.Namespace, sim: Any, controller: Any, path: Path | None = None) -> Any:
+    """A :class:`~geyer_sim.recording.headless.HeadlessRecorder` of the walk ``sim`` is about
+    to run (at its t = 0 state), into ``path`` (default ``--record``); None without ``--record``.
+    Pass ``rows_sink(recorder, sim)`` as ``Simulation.run(on_rows=...)``."""
+    from .recording.headless import HeadlessRecorder
 
+    path = path if path is not None else getattr(args, "record", None)
+    if path is None:
+        return None
     custom = {"geyer_sim.params": str(args.params or "simulink")}
     if controller is not None:
         custom["geyer_sim.controller"] = str(args.controller)
     try:
-        stats = record_simulation(
-            result, args.record, initial_row=initial_row,
+        return HeadlessRecorder(
+            path, sim.params, sim.state_row.copy(),
             controller_source=getattr(controller, "source_id", None) if controller is not None else None,
             controller_joints=tuple(controller.joint_names) if controller is not None else None,
             controller_period_s=controller.control_period_s if controller is not None else None,
-            custom_data=custom,
+            row_period_s=sim.record_every * sim.constants.dt, custom_data=custom,
         )
     except FileExistsError as exc:
         raise _cli_error(f"--record: {exc.strerror}") from None
+
+
+def rows_sink(recorder: Any, sim: Any) -> Any:
+    """``Simulation.run(on_rows=...)`` feeding ``recorder`` (None: no recording)."""
+    if recorder is None:
+        return None
+    return lambda rows: recorder.add_rows(rows, sim.events)
+
+
+def finish_recording(recorder: Any, result: Any) -> None:
+    """Close the bag of a finished run; prints the path and what writing it cost."""
+    if recorder is None:
+        return
+    stats = recorder.finish(result)
     total = sum(stats.message_counts.values())
-    print(f"bag: {stats.path} ({total} messages, {stats.bytes_written / 1e6:.1f} MB, "
-          f"written in {stats.wall_time_s:.1f} s)")
+    print(f"bag: {stats.path} ({total} messages, {stats.bytes_written / 1e6:.1f} MB; "
+          f"writing took {stats.wall_time_s:.1f} s of the run)")
 
 
 # ---- analyze -----------------------------------------------------------------------------
@@ -82,16 +101,85 @@ def add_analyze_parser(subparsers: Any) -> None:
     p.add_argument("--body-mass", type=float, default=None, metavar="KG",
                    help="body mass for cost of transport and per-kg values "
                    "(default: from the bag's metadata, else 80 kg)")
+    p.add_argument("--window", default=None, metavar="START:END",
+                   help="analyse only the samples stamped START..END s (sim time) of the bag (and of "
+                   "--baseline); either side may be left out (5: or :60)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(func=cmd_analyze)
+
+
+def parse_window(text: str, bag: Path, namespace: str | None, option: str = "--window") -> tuple[float, float]:
+    """``START:END`` (s) → (start, end) within the bag's joint_states stamps; CliError if not."""
+    import math
+
+    from .analysis.bag_data import BagDataError, bag_time_range_s
+
+    try:
+        first, last = bag_time_range_s(bag, namespace)
+    except BagDataError as exc:
+        raise _cli_error(str(exc)) from None
+    allowed = f"allowed: START:END s with {first:.3f} <= START < END <= {last:.3f} (the bag {bag})"
+    start_text, sep, end_text = text.partition(":")
+    try:
+        if not sep:
+            raise ValueError
+        start = float(start_text) if start_text.strip() else first
+        end = float(end_text) if end_text.strip() else last
+    except ValueError:
+        raise _cli_error(f"{option}: got {text!r}, {allowed}") from None
+    tolerance = 1e-9
+    if not (math.isfinite(start) and math.isfinite(end) and first - tolerance <= start < end <= last + tolerance):
+        raise _cli_error(f"{option}: got {text}, {allowed}")
+    return start, end
 
 
 def _read(bag: Path, args: argparse.Namespace, option: str = "") -> Any:
     from .analysis.bag_data import BagDataError, read_gait_data
 
+    window = parse_window(args.window, bag, args.namespace, f"{option}--window") if args.window else None
+    progress = _ReadProgress(bag, enabled=not args.no_progress)
     try:
-        return read_gait_data(bag, namespace=args.namespace, body_mass_kg=args.body_mass)
+        return read_gait_data(bag, namespace=args.namespace, body_mass_kg=args.body_mass,
+                              window_s=window, fields="report", progress=progress)
     except BagDataError as exc:
         raise _cli_error(f"{option}{exc}") from None
+    finally:
+        progress.close()
+
+
+class _ReadProgress:
+    """A bar on stderr while a bag is read (from the first second on; no-op without tqdm)."""
+
+    def __init__(self, bag: Path, enabled: bool) -> None:
+        import time
+
+        self._bag, self._enabled, self._bar = bag, enabled, None
+        self._t0 = time.perf_counter()
+
+    def __call__(self, fraction: float) -> None:
+        import sys
+        import time
+
+        if not self._enabled:
+            return
+        if self._bar is None:
+            if time.perf_counter() - self._t0 < 1.0:
+                return
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                self._enabled = False
+                return
+            self._bar = tqdm(total=100, desc=f"reading {self._bag.name}", file=sys.stderr,
+                             bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
+        percent = round(100 * fraction)
+        if percent != self._bar.n:  # one refresh per percent, not per chunk
+            self._bar.n = percent
+            self._bar.refresh()
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
@@ -102,6 +190,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     data = _read(args.bag, args)
     baseline = _read(args.baseline, args, "--baseline: ") if args.baseline is not None else None
     report = write_report(data, args.out, baseline)
+    _device_report(args, data, report)
     g = report["walk"]["gait"]
     print(f"{args.bag}: speed {g['mean_speed_mps']} m/s, stride {g['stride_time_s']} s, "
           f"CoT {g['metabolic_cost_of_transport_j_per_kg_m']} J/(kg·m), fell: {g['fell']}")
@@ -112,6 +201,29 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     for name in ("summary.json", "report.md", "report.html", *report["figures"]):
         print(f"wrote: {args.out / name}")
     return EXIT_OK
+
+
+def _device_report(args: argparse.Namespace, data: Any, report: dict[str, Any]) -> None:
+    """With ``/walker/device/state`` in the bag: the device figure and its metrics in summary.json."""
+    import json
+
+    from .analysis.device_report import (
+        device_figure,
+        device_metrics,
+        read_device_series,
+    )
+    from .analysis.gait_cycle import stance_edges_s
+
+    series = read_device_series(args.bag, getattr(args, "namespace", None) or "walker")
+    if series is None:
+        return
+    strikes = tuple(list(stance_edges_s(data.time_s, data.stance[:, leg])[0]) for leg in range(2))
+    report["device"] = device_metrics(series, strikes)
+    report["figures"].append(device_figure(series, strikes, args.out / "device_torque.png").name)
+    (args.out / "summary.json").write_text(json.dumps(report, indent=2, allow_nan=False) + "\n")
+    for name, m in report["device"].items():
+        print(f"  device {name}: tracking error RMS {m['tracking_error_rms_nm']:.2f} N·m, interface loss "
+              f"{m['interface_loss_per_stride_j']} J/stride, delivered net work {m['delivered_net_work_j']:.1f} J")
 
 
 # ---- animate -----------------------------------------------------------------------------
