@@ -22,6 +22,7 @@ constants, objective terms); and the projected wall time of the 1000-generation 
 from __future__ import annotations
 
 import argparse
+import os
 import socket
 import statistics
 import subprocess
@@ -82,8 +83,10 @@ class LocalSchedulerProcesses:
         self.address = f"tcp://127.0.0.1:{free_port()}"
         port = self.address.rsplit(":", 1)[1]
         quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        # as the LocalCluster of geyer_sim.optimize.evaluators: one walk per worker at a time
+        env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION": "1.0"}
         self.procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", port,
-                                        "--dashboard-address", "127.0.0.1:0"], **quiet)]
+                                        "--dashboard-address", "127.0.0.1:0"], env=env, **quiet)]
         self.procs += [subprocess.Popen([dask, "worker", self.address, "--nthreads", "1", "--host",
                                          "127.0.0.1", "--dashboard-address", "127.0.0.1:0", "--no-nanny"],
                                         **quiet) for _ in range(workers)]

@@ -104,13 +104,17 @@ def local_cores() -> int:
 
 def start_local_cluster(workers: int) -> DaskEvaluator:
     """A LocalCluster of ``workers`` single-threaded processes on 127.0.0.1, no dashboard."""
+    import dask
     from distributed import Client, LocalCluster
 
-    cluster = LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-        # the scheduler's HTTP server (health, metrics) on a free port of 127.0.0.1
-        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-    )
+    # One walk per worker at a time, the next sent when one ends: with a queued walk per
+    # worker (the default saturation 1.1), a generation's tail waits on work stealing.
+    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            # the scheduler's HTTP server (health, metrics) on a free port of 127.0.0.1
+            dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+        )
     return DaskEvaluator(Client(cluster), f"Dask LocalCluster, {workers} worker(s) on 127.0.0.1", cluster)
 
 
