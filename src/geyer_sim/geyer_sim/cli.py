@@ -257,7 +257,7 @@ def add_simulate_parser(subparsers: Any) -> None:
     p.add_argument("--duration", type=float, default=10.0, metavar="S",
                    help="simulated time, s (default 10; stops early at a fall)")
     p.add_argument("--params", default=None, metavar="FILE|VARIANT",
-                   help="parameter variant (simulink, paper, speed_1.0, speed_1.35, speed_1.6) or "
+                   help="parameter variant (simulink, paper, speed_1.0, speed_1.35) or "
                    "YAML file (default simulink)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one parameter, e.g. muscles.SOL.max_force_n=4000 (repeatable)")

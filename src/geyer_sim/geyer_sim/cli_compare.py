@@ -63,7 +63,7 @@ def add_compare_parser(subparsers: Any) -> None:
                    help=f"start of the analysis window after the first sample, s (default "
                    f"{STEADY_START_S:g}, summarise's steady window)")
     p.add_argument("--params", default=None, metavar="FILE|VARIANT",
-                   help="parameter variant (simulink, paper, speed_1.0, speed_1.35, speed_1.6) or "
+                   help="parameter variant (simulink, paper, speed_1.0, speed_1.35) or "
                    "YAML file (default simulink)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one walker parameter (repeatable)")
