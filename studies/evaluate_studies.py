@@ -166,7 +166,6 @@ def cmd_hilo_check(args: argparse.Namespace) -> None:
     sweep = _assist_sweep_module()
     run = run_from_folder(args.run)
     spec = run.spec
-    best = {v.key: run.best_values[v.name] for v in spec.variables if v.kind == "controller"}
     duration, window = 45.0, 12.0
     params = load_parameters()
     baseline = Simulation(params).run(duration)
@@ -177,7 +176,8 @@ def cmd_hilo_check(args: argparse.Namespace) -> None:
           f"{v0:.4f} m/s, CoT {base['metabolic_cost_of_transport_j_per_kg_m']['unassisted']:.4f}; "
           f"band ±3 %: {band[0]:.4f}-{band[1]:.4f} m/s")
     rows = []
-    candidates = [("optimised (study b)", {**spec.walk.controller_params, **best})]
+    best = spec.controller_params(run.best_values)
+    candidates = [("optimised (study b)", best)]
     for s in sweep.SWEEPS:
         if s.controller != "time_profile":
             continue
@@ -208,8 +208,7 @@ def cmd_hilo_check(args: argparse.Namespace) -> None:
 # ---- (c) adaptation -------------------------------------------------------------------------
 def _profile_params(run_dir: str) -> dict[str, Any]:
     run = run_from_folder(run_dir)
-    best = {v.key: run.best_values[v.name] for v in run.spec.variables if v.kind == "controller"}
-    return {**run.spec.walk.controller_params, **best}
+    return run.spec.controller_params(run.best_values)
 
 
 def _walk(params: Any, profile: dict[str, Any] | None, duration: float) -> Any:
@@ -230,8 +229,7 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
 
     profile = _profile_params(args.profile_run)
     adapted_run = run_from_folder(args.adapted_run)
-    adapted_params = load_parameters(
-        "simulink", {v.key: adapted_run.best_values[v.name] for v in adapted_run.spec.variables})
+    adapted_params = load_parameters("simulink", adapted_run.spec.model_overrides(adapted_run.best_values))
     conditions = {
         "unassisted, Geyer's gains": (load_parameters("simulink"), None),
         "unassisted, re-optimised (speed_1.35)": (load_parameters("speed_1.35"), None),

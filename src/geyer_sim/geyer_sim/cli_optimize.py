@@ -75,6 +75,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         optimize,
         write_outputs,
     )
+    from geyer_sim.optimize.run import check_new_run
 
     from .cli_common import EXIT_OK, CliError
 
@@ -93,8 +94,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         else:
             out_dir = args.out
             spec = load_spec(args.spec)
-            if (out_dir / "generations.csv").exists():
-                raise RunError(f"--out {out_dir}: holds a run already; use --resume {out_dir} or another folder")
+            check_new_run(out_dir)  # before a cluster is started for nothing
     except (SpecError, RunError) as exc:
         raise CliError(str(exc)) from None
 

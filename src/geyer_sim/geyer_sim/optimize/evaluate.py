@@ -27,14 +27,12 @@ from .spec import OptimizationSpec
 
 def build_walk(spec: OptimizationSpec, values: Mapping[str, float]) -> tuple[Simulation, Any, Any]:
     """(simulation, controller or None, assist hook or None) of one candidate."""
-    model = {v.key: values[v.name] for v in spec.variables if v.kind == "model"}
-    params = load_parameters(spec.walk.params, {**spec.walk.overrides, **model})
+    params = load_parameters(spec.walk.params, {**spec.walk.overrides, **spec.model_overrides(values)})
     controller = hook = None
     if spec.walk.controller is not None:
         from assist_controllers.lib import as_assist_hook, get_controller_class
 
-        ctrl = {v.key: values[v.name] for v in spec.variables if v.kind == "controller"}
-        controller = get_controller_class(spec.walk.controller)({**spec.walk.controller_params, **ctrl})
+        controller = get_controller_class(spec.walk.controller)(spec.controller_params(values))
         hook = as_assist_hook(controller)
     return Simulation(params), controller, hook
 

@@ -110,8 +110,8 @@ def start_local_cluster(workers: int) -> DaskEvaluator:
     # One walk per worker at a time, the next sent when one ends: with a queued walk per
     # worker (the default saturation 1.1), a generation's tail waits on work stealing.
     with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
-        cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+        cluster = LocalCluster(host="127.0.0.1",  # scheduler, nannies and workers: this host only
+            n_workers=workers, threads_per_worker=1, processes=True,
             # the scheduler's HTTP server (health, metrics) on a free port of 127.0.0.1
             dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
         )

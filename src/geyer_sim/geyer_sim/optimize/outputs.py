@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import math
+import statistics
 from pathlib import Path
 from typing import Any
 
@@ -35,8 +36,7 @@ REPORT_NAME = "report.md"
 
 def model_parameter_diff(spec: OptimizationSpec, values: dict[str, float]) -> dict[str, Any]:
     """Flat {key: value} of the candidate's parameters that differ from the simulink variant."""
-    model = {v.key: values[v.name] for v in spec.variables if v.kind == "model"}
-    params = load_parameters(spec.walk.params, {**spec.walk.overrides, **model})
+    params = load_parameters(spec.walk.params, {**spec.walk.overrides, **spec.model_overrides(values)})
     reference = load_parameters("simulink")
     return {k: v for k, v in params.values.items() if reference.values[k] != v}
 
@@ -67,9 +67,7 @@ def controller_values(spec: OptimizationSpec, values: dict[str, float]) -> dict[
     """Every parameter of the SPEC's controller for a candidate: defaults, fixed, varied."""
     from assist_controllers.lib import get_controller_class
 
-    ctrl = {v.key: values[v.name] for v in spec.variables if v.kind == "controller"}
-    controller = get_controller_class(spec.walk.controller)({**spec.walk.controller_params, **ctrl})
-    return dict(controller.params)
+    return dict(get_controller_class(spec.walk.controller)(spec.controller_params(values)).params)
 
 
 def write_best_controller(spec: OptimizationSpec, values: dict[str, float], path: Path) -> Path:
@@ -100,8 +98,7 @@ def convergence_figure(run: OptimizationRun, path: Path) -> Path:
     rows = read_generations(run.out_dir / CSV_NAME)
     gens = sorted({r["generation"] for r in rows})
     best_rows = [min((r for r in rows if r["generation"] == g), key=lambda r: r["total"]) for g in gens]
-    med = [sorted(r["total"] for r in rows if r["generation"] == g) for g in gens]
-    medians = [m[len(m) // 2] if len(m) % 2 else 0.5 * (m[len(m) // 2 - 1] + m[len(m) // 2]) for m in med]
+    medians = [statistics.median(r["total"] for r in rows if r["generation"] == g) for g in gens]
     best_so_far, running = [], math.inf
     for r in best_rows:
         running = min(running, r["total"])

@@ -150,10 +150,15 @@ def _history_from_rows(rows: list[dict[str, Any]]) -> list[dict[str, float]]:
     return [{"generation": g, "best": min(t), "median": statistics.median(t)} for g, t in sorted(by_gen.items())]
 
 
-def start_run(spec: OptimizationSpec, out_dir: Path) -> None:
-    """Create the output folder with ``spec.yaml`` and the CSV header; RunError if in use."""
+def check_new_run(out_dir: Path) -> None:
+    """RunError if ``out_dir`` holds a run already (so a new one would overwrite it)."""
     if (out_dir / CHECKPOINT_NAME).exists() or (out_dir / CSV_NAME).exists():
         raise RunError(f"{out_dir}: holds a run already; use --resume {out_dir} or another --out")
+
+
+def start_run(spec: OptimizationSpec, out_dir: Path) -> None:
+    """Create the output folder with ``spec.yaml`` and the CSV header; RunError if in use."""
+    check_new_run(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / SPEC_NAME).write_text(yaml.safe_dump(spec.resolved_source(), sort_keys=False))
     with open(out_dir / CSV_NAME, "w", newline="") as f:

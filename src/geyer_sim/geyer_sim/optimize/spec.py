@@ -124,6 +124,15 @@ class OptimizationSpec:
         """CMA-ES point (range fractions) → {variable name: value}."""
         return {v.name: v.from_unit(u) for v, u in zip(self.variables, unit_x, strict=True)}
 
+    def model_overrides(self, values: Mapping[str, float]) -> dict[str, float]:
+        """{model key: value} of a candidate's model variables."""
+        return {v.key: values[v.name] for v in self.variables if v.kind == "model"}
+
+    def controller_params(self, values: Mapping[str, float]) -> dict[str, Any]:
+        """The controller's fixed parameters updated by a candidate's controller variables."""
+        varied = {v.key: values[v.name] for v in self.variables if v.kind == "controller"}
+        return {**self.walk.controller_params, **varied}
+
     def start_unit(self) -> list[float]:
         return [v.to_unit(v.start) for v in self.variables]
 
