@@ -85,8 +85,11 @@ class LocalSchedulerProcesses:
         quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
         # as the LocalCluster of geyer_sim.optimize.evaluators: one walk per worker at a time
         env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION": "1.0"}
+        # --preload: the scheduler unpickles every task, so the first one would otherwise
+        # import the model (numba, scipy: 2-4 s) while both workers wait (README, cluster recipe)
         self.procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", port,
-                                        "--dashboard-address", "127.0.0.1:0"], env=env, **quiet)]
+                                        "--dashboard-address", "127.0.0.1:0",
+                                        "--preload", "geyer_sim.optimize.evaluate"], env=env, **quiet)]
         self.procs += [subprocess.Popen([dask, "worker", self.address, "--nthreads", "1", "--host",
                                          "127.0.0.1", "--dashboard-address", "127.0.0.1:0", "--no-nanny"],
                                         **quiet) for _ in range(workers)]
@@ -125,6 +128,8 @@ def main() -> None:
         try:
             evaluator = connect_scheduler(cluster.address)
             try:
+                # connect_scheduler returns once one worker is there; measure with all of them
+                evaluator.client.wait_for_workers(n, timeout=120)
                 results[f"dask scheduler + {n} dask worker"].append(measure(evaluator, spec, candidates))
             finally:
                 evaluator.close()

@@ -69,3 +69,13 @@ def test_terrain_specs():
     assert parse_terrain_spec("slope:4@2.5")["terrain.slope_deg"] == 4.0
     with pytest.raises(ValueError, match="allowed: flat, step:HEIGHT_M@X_M"):
         parse_terrain_spec("stairs")
+
+
+def test_a_variant_is_parsed_once_and_each_load_gets_its_own_copy():
+    from geyer_sim.model import parameters
+
+    parameters._variant_tree("simulink")["reflexes"]["gain_sol"] = 99.0  # a caller mutating its tree
+    assert load_parameters("simulink")["reflexes.gain_sol"] == 1.2
+    assert load_parameters("simulink", {"reflexes.gain_sol": 1.3})["reflexes.gain_sol"] == 1.3
+    assert load_parameters("simulink")["reflexes.gain_sol"] == 1.2
+    assert parameters._parsed_variant.cache_info().currsize >= 1

@@ -14,6 +14,8 @@ The numeric table is packed into the constant arrays of the compiled core by
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import re
 from collections.abc import Iterable, Mapping
@@ -126,6 +128,13 @@ def _read_yaml(path_or_text: Path | str) -> dict[str, Any]:
 def _variant_tree(name: str) -> dict[str, Any]:
     if name not in VARIANTS:
         raise ParameterError(f"variant: got {name!r}, allowed: one of {', '.join(VARIANTS)}")
+    return copy.deepcopy(_parsed_variant(name))
+
+
+@functools.cache
+def _parsed_variant(name: str) -> dict[str, Any]:
+    # A shipped file does not change within a process; parsing it is ≈ 25 ms, most of the
+    # set-up of an optimisation's walk (benchmarks/bench_optimize.py, "in-eval non-sim").
     text = resources.files("geyer_sim").joinpath(f"params/{name}.yaml").read_text()
     return _read_yaml(text)
 
