@@ -64,9 +64,10 @@ def cmd_speed_variant(args: argparse.Namespace) -> None:
     band = (speed_term.settings["min_mps"], speed_term.settings["max_mps"])
     rows = [r for r in read_generations(Path(args.run) / "generations.csv") if not r["fell"] and not r["error"]]
     rows.sort(key=lambda r: r["total"])
-    print(f"{spec.name}: {len(rows)} candidates walked 10 s; trying the best for {VALIDATION_S:g} s, "
+    walk_s = f"{spec.walk.duration_s:g} s"
+    print(f"{spec.name}: {len(rows)} candidates walked {walk_s} without falling; trying the best for {VALIDATION_S:g} s, "
           f"band {band[0]:.2f}-{band[1]:.2f} m/s")
-    print("| rank | generation | total (10 s) | fell (120 s) | speed m/s | CoT J/(kg·m) | stride s |")
+    print(f"| rank | generation | total ({walk_s}) | fell ({VALIDATION_S:g} s) | speed m/s | CoT J/(kg·m) | stride s |")
     print("|---|---|---|---|---|---|---|")
     seen: set[tuple[float, ...]] = set()
     chosen = None
@@ -94,7 +95,7 @@ def cmd_speed_variant(args: argparse.Namespace) -> None:
         f"cost of transport at {0.5 * (band[0] + band[1]):g} m/s (study (a) of docs/optimization_results.md).",
         f"Made by: geyer-sim optimize studies/{spec.name}.yaml --out studies/results/{spec.name}",
         f"then: python studies/evaluate_studies.py speed-variant studies/results/{spec.name} --variant {args.variant}",
-        f"Candidate: generation {row['generation']}, candidate {row['candidate']} (rank {rank} by 10 s total",
+        f"Candidate: generation {row['generation']}, candidate {row['candidate']} (rank {rank} by {walk_s} total",
         f"{row['total']:.5g}; the first of the ranking that walks {VALIDATION_S:g} s in its speed band).",
         f"{VALIDATION_S:g} s walk: speed {s['speed_mps']:.4f} m/s, CoT {s['cot']:.4f} J/(kg·m), stride {s['stride_s']:.4f} s.",
     ]
@@ -110,7 +111,7 @@ def cmd_speed_variant(args: argparse.Namespace) -> None:
     load_parameters(path)
     (Path(args.run) / "variant.json").write_text(json.dumps(
         {"variant": args.variant, "rank": rank, "generation": row["generation"],
-         "candidate": row["candidate"], "total_10s": row["total"], "validation_120s": s,
+         "candidate": row["candidate"], "total_optimisation_walk": row["total"], "validation_120s": s,
          "values": values}, indent=2))
     print(f"wrote {path}")
 

@@ -248,6 +248,8 @@ def add_device_option(p: Any) -> None:
 
 # ---- simulate --------------------------------------------------------------------------
 def add_simulate_parser(subparsers: Any) -> None:
+    from geyer_sim.model.parameters import VARIANTS
+
     p = subparsers.add_parser(
         "simulate",
         help="run the headless walker and summarise the gait",
@@ -257,7 +259,7 @@ def add_simulate_parser(subparsers: Any) -> None:
     p.add_argument("--duration", type=float, default=10.0, metavar="S",
                    help="simulated time, s (default 10; stops early at a fall)")
     p.add_argument("--params", default=None, metavar="FILE|VARIANT",
-                   help="parameter variant (simulink, paper, speed_1.0, speed_1.35) or "
+                   help=f"parameter variant ({', '.join(VARIANTS)}) or "
                    "YAML file (default simulink)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one parameter, e.g. muscles.SOL.max_force_n=4000 (repeatable)")

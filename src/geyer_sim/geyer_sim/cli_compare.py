@@ -48,6 +48,7 @@ GROUP_LABELS = {
 
 def add_compare_parser(subparsers: Any) -> None:
     from geyer_sim.analysis.gait import STEADY_START_S
+    from geyer_sim.model.parameters import VARIANTS
 
     p = subparsers.add_parser(
         "compare",
@@ -69,7 +70,7 @@ def add_compare_parser(subparsers: Any) -> None:
                    help=f"start of the analysis window after the first sample, s (default "
                    f"{STEADY_START_S:g}, summarise's steady window)")
     p.add_argument("--params", default=None, metavar="FILE|VARIANT",
-                   help="parameter variant (simulink, paper, speed_1.0, speed_1.35) or "
+                   help=f"parameter variant ({', '.join(VARIANTS)}) or "
                    "YAML file (default simulink)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one walker parameter (repeatable)")
