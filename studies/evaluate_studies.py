@@ -1,6 +1,7 @@
 """After the optimisation runs: validate, compare and plot the three studies.
 
     .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.35 --variant speed_1.35
+    .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.6_stage4 --variant - --list 3
     .venv/bin/python studies/evaluate_studies.py cot-speed
     .venv/bin/python studies/evaluate_studies.py hilo-check studies/results/ankle_profile
     .venv/bin/python studies/evaluate_studies.py adaptation studies/results/ankle_profile studies/results/adaptation
@@ -82,9 +83,15 @@ def cmd_speed_variant(args: argparse.Namespace) -> None:
         fell = f"{s['fall_time_s']:.1f} s" if s["fell"] else "no"
         print(f"| {rank} | {row['generation']} | {row['total']:.4f} | {fell} | {s['speed_mps'] or math.nan:.3f} | "
               f"{s['cot'] or math.nan:.3f} | {s['stride_s'] or math.nan:.3f} |", flush=True)
+        if args.list:
+            if len(seen) == args.list:
+                return
+            continue
         if not s["fell"] and band[0] <= s["speed_mps"] <= band[1]:
             chosen = (rank, row, values, s)
             break
+    if args.list:
+        return
     if chosen is None:
         print("no candidate walked 120 s in its band: nothing shipped")
         return
@@ -296,6 +303,8 @@ def main() -> None:
     p.add_argument("run")
     p.add_argument("--variant", required=True)
     p.add_argument("--max-candidates", type=int, default=40)
+    p.add_argument("--list", type=int, default=0, metavar="N",
+                   help="walk the N best candidates and print them; write no variant")
     p.set_defaults(func=cmd_speed_variant)
     sub.add_parser("cot-speed").set_defaults(func=cmd_cot_speed)
     p = sub.add_parser("hilo-check")
