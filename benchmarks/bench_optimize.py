@@ -7,7 +7,10 @@ One CMA-ES generation of λ = 16 walks of 10 s around Geyer's gains (the first g
 2. by a LocalCluster with one worker per core,
 3. through a ``dask scheduler`` and ``dask worker`` processes started here (127.0.0.1),
 
-each ``--repeat`` times (default 3, interleaved; the median is printed with the range).
+each ``--repeat`` times (default 3, interleaved; the median is printed with the range), for
+each ``--worker-saturation`` given for the LocalClusters (walks the scheduler queues per
+worker thread; default the optimiser's, ``geyer_sim.optimize.evaluators.WORKER_SATURATION``)
+and ``--scheduler-saturation`` for the scheduler process (default the README recipe's 1.0).
 Printed per configuration: evaluations per second; parallel efficiency = evaluations/s /
 (workers × evaluations/s of 1 worker) (target ≥ 0.85 on 2 cores); the engine's overhead
 per evaluation = (generation wall × workers − Σ the evaluations' own wall time) / λ, i.e.
@@ -16,7 +19,8 @@ several workers it includes the idle tail of a generation whose walks differ in 
 the time inside an evaluation that is not the compiled simulation (parameters, model
 constants, objective terms); and the projected wall time of the 1000-generation workload.
 
-    .venv/bin/python benchmarks/bench_optimize.py [--repeat 3] [--workers N]
+    .venv/bin/python benchmarks/bench_optimize.py [--repeat 3] [--workers N] [--worker-saturation S ...]
+        [--scheduler-saturation S]
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from pathlib import Path
 import numpy as np
 from geyer_sim.optimize import load_spec
 from geyer_sim.optimize.evaluators import (
+    WORKER_SATURATION,
     connect_scheduler,
     local_cores,
     start_local_cluster,
@@ -41,6 +46,10 @@ from geyer_sim.optimize.evaluators import (
 REPO = Path(__file__).resolve().parents[1]
 SPEC_PATH = REPO / "studies" / "speed_1.35.yaml"
 GENERATIONS_PROJECTED = 1000
+# The README's cluster recipe: one walk per worker at a time on a scheduler of its own (on a
+# cluster the generation's tail over many workers matters more than a round trip per walk;
+# on 2 shared cores it measured 0.89 against 0.80 with 2.0).
+RECIPE_WORKER_SATURATION = 1.0
 
 
 def first_generation(spec) -> list[dict[str, float]]:
@@ -78,13 +87,13 @@ def free_port() -> int:
 class LocalSchedulerProcesses:
     """``dask scheduler`` + ``dask worker`` processes on 127.0.0.1 (stopped on exit)."""
 
-    def __init__(self, workers: int) -> None:
+    def __init__(self, workers: int, worker_saturation: float) -> None:
         dask = str(Path(sys.executable).with_name("dask"))
         self.address = f"tcp://127.0.0.1:{free_port()}"
         port = self.address.rsplit(":", 1)[1]
         quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
-        # as the LocalCluster of geyer_sim.optimize.evaluators: one walk per worker at a time
-        env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION": "1.0"}
+        # the setting of the LocalCluster of geyer_sim.optimize.evaluators, as the README's recipe
+        env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION": str(worker_saturation)}
         # --preload: the scheduler unpickles every task, so the first one would otherwise
         # import the model (numba, scipy: 2-4 s) while both workers wait (README, cluster recipe)
         self.procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", port,
@@ -104,51 +113,66 @@ class LocalSchedulerProcesses:
                 p.kill()
 
 
+def measure_scheduler(n: int, saturation: float, spec, candidates) -> dict[str, float]:
+    cluster = LocalSchedulerProcesses(n, saturation)
+    try:
+        evaluator = connect_scheduler(cluster.address)
+        try:
+            # connect_scheduler returns once one worker is there; measure with all of them
+            evaluator.client.wait_for_workers(n, timeout=120)
+            return measure(evaluator, spec, candidates)
+        finally:
+            evaluator.close()
+    finally:
+        cluster.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration (default 3)")
     parser.add_argument("--workers", type=int, default=local_cores(), help="local cores to use")
+    parser.add_argument("--worker-saturation", type=float, nargs="+", default=[WORKER_SATURATION],
+                        metavar="S", help="Dask worker saturation(s) to compare, interleaved "
+                        f"(default {WORKER_SATURATION:g}, the optimiser's LocalCluster)")
+    parser.add_argument("--scheduler-saturation", type=float, default=RECIPE_WORKER_SATURATION,
+                        metavar="S", help="worker saturation of the dask scheduler process "
+                        f"(default {RECIPE_WORKER_SATURATION:g}, the README's cluster recipe)")
     args = parser.parse_args()
     spec = load_spec(SPEC_PATH)
     candidates = first_generation(spec)
     n = args.workers
     print(f"workload: one generation of λ = {len(candidates)} walks of {spec.walk.duration_s:g} s "
-          f"({SPEC_PATH.relative_to(REPO)}), {args.repeat} interleaved repeats; {n} local cores")
-    results: dict[str, list[dict[str, float]]] = {"1 worker": [], f"LocalCluster, {n} workers": [],
-                                                  f"dask scheduler + {n} dask worker": []}
+          f"({SPEC_PATH.relative_to(REPO)}), {args.repeat} interleaved repeats; {n} local cores; "
+          f"worker saturation {', '.join(f'{s:g}' for s in args.worker_saturation)}")
+    kinds = ("1 worker", f"LocalCluster, {n} workers", f"dask scheduler + {n} dask worker")
+    results: dict[tuple[float, str], list[dict[str, float]]] = {
+        (sat, kind): [] for sat in args.worker_saturation for kind in kinds[:2]}
     for _ in range(args.repeat):
-        for label, start in (("1 worker", lambda: start_local_cluster(1)),
-                             (f"LocalCluster, {n} workers", lambda: start_local_cluster(n))):
-            evaluator = start()
-            try:
-                results[label].append(measure(evaluator, spec, candidates))
-            finally:
-                evaluator.close()
-        cluster = LocalSchedulerProcesses(n)
-        try:
-            evaluator = connect_scheduler(cluster.address)
-            try:
-                # connect_scheduler returns once one worker is there; measure with all of them
-                evaluator.client.wait_for_workers(n, timeout=120)
-                results[f"dask scheduler + {n} dask worker"].append(measure(evaluator, spec, candidates))
-            finally:
-                evaluator.close()
-        finally:
-            cluster.close()
-    base = statistics.median(r["evaluations_per_s"] for r in results["1 worker"])
-    print(f"\n{'configuration':<30}{'eval/s':>16}{'efficiency':>12}{'overhead ms/eval':>20}"
+        for sat in args.worker_saturation:
+            for kind, workers in zip(kinds[:2], (1, n)):
+                evaluator = start_local_cluster(workers, sat)
+                try:
+                    results[(sat, kind)].append(measure(evaluator, spec, candidates))
+                finally:
+                    evaluator.close()
+        results.setdefault((args.scheduler_saturation, kinds[2]), []).append(
+            measure_scheduler(n, args.scheduler_saturation, spec, candidates))
+    print(f"\n{'configuration':<30}{'saturation':>11}{'eval/s':>16}{'efficiency':>12}{'overhead ms/eval':>20}"
           f"{'in-eval non-sim ms':>20}{'1000 gens':>12}")
-    for label, runs in results.items():
+    for (sat, kind), runs in results.items():
+        # the scheduler's row against the 1-worker LocalCluster of the first saturation given
+        base_runs = results.get((sat, kinds[0])) or results[(args.worker_saturation[0], kinds[0])]
+        base = statistics.median(r["evaluations_per_s"] for r in base_runs)
         rate = [r["evaluations_per_s"] for r in runs]
         med = statistics.median(rate)
-        workers = runs[0]["workers"]
-        eff = med / (workers * base)
+        eff = med / (runs[0]["workers"] * base)
         over = statistics.median(r["overhead_ms"] for r in runs)
         inner = statistics.median(r["in_evaluation_ms"] for r in runs)
         projected_h = GENERATIONS_PROJECTED * len(candidates) / med / 3600
-        print(f"{label:<30}{med:>8.2f} [{min(rate):.2f}–{max(rate):.2f}]{eff:>10.2f}{over:>20.1f}"
+        print(f"{kind:<30}{sat:>11g}{med:>8.2f} [{min(rate):.2f}–{max(rate):.2f}]{eff:>10.2f}{over:>20.1f}"
               f"{inner:>20.1f}{projected_h:>10.2f} h")
-    print(f"\nfalls in the generation: {results['1 worker'][0]['falls']} of {len(candidates)} "
+    first = results[(args.worker_saturation[0], kinds[0])][0]
+    print(f"\nfalls in the generation: {first['falls']} of {len(candidates)} "
           "(a fall ends its walk early: the walks differ in length)")
     print("targets: parallel efficiency ≥ 0.85 on 2 cores, engine overhead ≤ 5 ms per evaluation")
 

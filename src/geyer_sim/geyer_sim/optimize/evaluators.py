@@ -102,14 +102,20 @@ def local_cores() -> int:
         return os.cpu_count() or 1
 
 
-def start_local_cluster(workers: int) -> DaskEvaluator:
+# Walks queued per worker thread by the scheduler. With 1.0 a worker asks for its next walk
+# only when one ends, and waits a scheduler round trip (≈ 2.5 ms) each time; with 2.0 the
+# next walk is already there. Measured on 2 cores (benchmarks/bench_optimize.py
+# --worker-saturation 1.0 2.0, 5 interleaved repeats): overhead 7.6 → 5.2 ms per evaluation
+# on 1 worker, 3.56 → 3.68 evaluations/s on 2 (work stealing evens out the generation's tail).
+WORKER_SATURATION = 2.0
+
+
+def start_local_cluster(workers: int, worker_saturation: float = WORKER_SATURATION) -> DaskEvaluator:
     """A LocalCluster of ``workers`` single-threaded processes on 127.0.0.1, no dashboard."""
     import dask
     from distributed import Client, LocalCluster
 
-    # One walk per worker at a time, the next sent when one ends: with a queued walk per
-    # worker (the default saturation 1.1), a generation's tail waits on work stealing.
-    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+    with dask.config.set({"distributed.scheduler.worker-saturation": worker_saturation}):
         cluster = LocalCluster(host="127.0.0.1",  # scheduler, nannies and workers: this host only
             n_workers=workers, threads_per_worker=1, processes=True,
             # the scheduler's HTTP server (health, metrics) on a free port of 127.0.0.1
