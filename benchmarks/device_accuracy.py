@@ -7,11 +7,16 @@ reference (RK4, 25 µs), and the figures of the accuracy contract (issue #10,
 ``bench_walk.py``): speed and stride time within 2 %, stance fraction within 0.01, the first
 five gait events within 5 ms, over 30 s. Also printed: the steady stride (median of the last
 10 s), the number of short "strides" (< 0.6 s: a heel bounce or a swing foot scuffing the
-ground, see docs/devices.md) and the first gait event (of the first 20) that differs by more
-than 5 ms.
+ground, see docs/devices.md), the first gait event (of the first 20) that differs by more
+than 5 ms, the neural tick and tolerance ros2w used (with an actuated ankle the finer
+``integration.actuated_ankle_*``, ``device.integration_with_device``) and the CPU times.
 
     .venv/bin/python benchmarks/device_accuracy.py [--duration 30] [--tolerance 1e-3 ...]
-        [--cases ankle_emulator:none ...] [--json out/device_accuracy.json]
+        [--cases ankle_emulator:none ...] [--set KEY=VALUE ...] [--json out/device_accuracy.json]
+
+``--set`` applies to the ros2w walks, e.g. ``--set integration.actuated_ankle_dt_s=2.5e-4
+--set integration.actuated_ankle_tolerance=1e-3`` for ros2w's plain settings with an ankle
+device (the table before the actuated-ankle integration, docs/devices.md).
 
 A benchmark, not a test (``tests/test_device.py::test_default_integrator_tracks_rk4_with_a_device``
 is the short check).
@@ -30,7 +35,7 @@ import numpy as np
 from assist_controllers.lib import as_assist_hook, get_controller_class
 from geyer_sim.analysis.gait import summarise
 from geyer_sim.model.device import SHIPPED, load_device
-from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.parameters import load_parameters, parse_value
 from geyer_sim.model.simulation import Simulation
 
 REFERENCE = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}
@@ -47,6 +52,7 @@ def walk(device_name: str, controller: str | None, overrides: dict, duration_s: 
     result = sim.run(duration_s, assist=hook, control_period_s=1e-3)
     cpu = time.process_time() - cpu0
     s = summarise(result)
+    used = sim.params  # with an actuated ankle, ros2w's finer integration (integration_with_device)
     hs, to = result.events.heel_strike_s, result.events.toe_off_s
     left = np.asarray(hs[0])
     strides = np.diff(left)
@@ -58,6 +64,7 @@ def walk(device_name: str, controller: str | None, overrides: dict, duration_s: 
         "stance": s["stance_fraction"], "first_five_s": [hs[1][0], to[0][0], hs[0][0], to[1][0], hs[1][1]],
         "events": events[:20], "steady_stride_s": float(np.median(late)) if len(late) else float("nan"),
         "short_strides": int(np.sum(strides < SHORT_STRIDE_S)), "cpu_s": cpu,
+        "dt_s": used.dt_s, "tolerance": used["integration.tolerance"],
     }
 
 
@@ -89,8 +96,11 @@ def main() -> None:
     parser.add_argument("--cases", nargs="+", default=None,
                         help="DEVICE:CONTROLLER (controller 'none' = unpowered, device 'none' = the ideal "
                              "device, for comparison); default: every shipped device, unpowered and with a controller")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="parameter override for the ros2w walks")
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
+    extra = {k: parse_value(v) for k, _, v in (t.partition("=") for t in args.set)}
     cases = ([tuple(c.split(":")) for c in args.cases] if args.cases else
              [(d, c) for d in SHIPPED for c in ("none", CONTROLLER_OF[d])])
     rows = []
@@ -101,13 +111,14 @@ def main() -> None:
               f"{ref['stride_s']:.4f} s (steady {ref['steady_stride_s']:.3f}) stance {ref['stance']['left']:.4f} "
               f"short strides {ref['short_strides']} fell {ref['fell']} [{ref['cpu_s']:.0f} s CPU]", flush=True)
         for tol in args.tolerance:
-            ours = walk(device_name, ctrl, {"integration.tolerance": tol}, args.duration)
+            ours = walk(device_name, ctrl, {"integration.tolerance": tol, **extra}, args.duration)
             c = compare(ours, ref)
-            print(f"{'':<29} ros2w {tol:<6g}: speed {c['speed_pct']:+.2f} % stride {c['stride_pct']:+.2f} % "
+            print(f"{'':<29} ros2w {ours['dt_s'] * 1e6:g} us {ours['tolerance']:<6g}: speed {c['speed_pct']:+.2f} % stride {c['stride_pct']:+.2f} % "
                   f"(steady {c['steady_stride_pct']:+.2f} %) stance {c['stance']:.4f} first five "
                   f"{c['first_five_ms']:.1f} ms short strides {ours['short_strides']} fell {ours['fell']} -> "
                   f"{'meets' if c['meets_contract'] else 'FAILS'} the contract; first event off by > 5 ms: "
-                  f"{c['first_event_off']} [{ours['cpu_s']:.0f} s CPU]", flush=True)
+                  f"{c['first_event_off']} [{ours['cpu_s']:.1f} s CPU, {ours['cpu_s'] / ref['cpu_s'] * 100:.0f} % of rk4's]",
+                  flush=True)
             rows.append({"device": device_name, "controller": controller, "tolerance": tol,
                          "reference": ref, "ros2w": ours, "comparison": c})
     if args.json:

@@ -367,17 +367,15 @@ def _events_s(result) -> list[tuple[float, str]]:
                   + [(t, "TO L") for t in e.toe_off_s[0]] + [(t, "TO R") for t in e.toe_off_s[1]])
 
 
-@pytest.mark.parametrize("name", [
-    "hip_exo",
-    pytest.param("ankle_emulator", marks=pytest.mark.xfail(strict=True, reason=(
-        "open (docs/devices.md, Accuracy): with an ankle device the walk's heel bounces and swing-foot "
-        "scuffs, which the reference has and ros2w at tolerance 1e-3 does not, change its gait events"))),
-])
+@pytest.mark.parametrize("name", ["hip_exo", "ankle_emulator", "ankle_exo"])
 def test_default_integrator_tracks_rk4_with_a_device(name: str) -> None:
     """The accuracy contract (issue #10) on a short unpowered walk with a device, default ros2w
     against the converged RK4 25 µs: the first five gait events within 5 ms, the same sequence
     of events over 8 s (a heel bounce or toe scuff that one integrator has and the other not
-    changes the speed and stride of a 30 s walk by 5-10 %) and the mean stride within 2 %."""
+    changes the speed and stride of a 30 s walk by 5-10 %) and the mean stride within 2 %.
+    With an ankle device this holds only with ros2w's finer actuated-ankle integration
+    (``device.integration_with_device``); with its plain 250 µs tick and tolerance 1e-3 the
+    emulator's walk has 27 events instead of 38 (docs/devices.md, Accuracy)."""
     device = load_device(name)
     walks = {}
     for integrator, overrides in (("ros2w", {}), ("rk4", {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})):
@@ -404,7 +402,25 @@ def test_cli_warns_where_the_default_integrator_misses_the_contract(capsys) -> N
         assert cli.main(["simulate", "--duration", "0.05", "--no-progress", *args]) == 0
         return "accuracy contract" in capsys.readouterr().err
 
-    assert warned("--device", "ankle_exo") and warned("--device", "ankle_emulator")
+    assert not warned("--device", "ankle_exo") and not warned("--device", "ankle_emulator")
+    assert warned("--device", "ankle_exo", "--set", "integration.actuated_ankle_tolerance=1e-3")
+    assert warned("--device", "ankle_emulator", "--set", "integration.actuated_ankle_dt_s=2.5e-4")
     assert not warned("--device", "ankle_exo", "--integrator", "rk4", "--dt", "2.5e-5")
     assert not warned("--device", "hip_exo")  # meets it (benchmarks/device_accuracy.py)
     assert not warned()
+
+
+def test_ros2w_with_an_actuated_ankle_uses_the_finer_integration() -> None:
+    from geyer_sim.model.device import integration_with_device
+
+    plain = load_parameters()
+    ankle, hip = load_device("ankle_exo"), load_device("hip_exo")
+    used = Simulation(plain, device=ankle).params
+    assert used.dt_s == plain["integration.actuated_ankle_dt_s"] == 5e-5
+    assert used["integration.tolerance"] == plain["integration.actuated_ankle_tolerance"] == 3e-5
+    assert Simulation(plain, device=ankle).constants.lag_long == round(plain["reflexes.delay_long_s"] / 5e-5)
+    assert integration_with_device(plain, None) is plain and integration_with_device(plain, hip) is plain
+    rk4 = load_parameters(overrides={"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})
+    assert integration_with_device(rk4, ankle) is rk4
+    finer = load_parameters(overrides={"integration.dt_s": 2.5e-5, "integration.tolerance": 1e-5})
+    assert integration_with_device(finer, ankle).values == finer.values  # a finer choice is kept

@@ -311,7 +311,7 @@ def _prepare_simulate(
             controller, hook = _load_controller(args.controller, controller_params, from_file)
         device = None if args.device is None else load_device(args.device)
         sim = Simulation(params, device=device, keep_history=keep_history)
-        warning = integrator_accuracy_warning(device, params.integrator)
+        warning = integrator_accuracy_warning(device, params)
         if warning is not None:
             print(f"{PROG}: {warning}", file=sys.stderr)
     except CliError:

@@ -221,7 +221,7 @@ def plan(args: argparse.Namespace) -> list[Child]:
             device = load_device(args.device)  # bad values fail here, naming the key and range
         except ParameterError as exc:
             raise LaunchError(f"--device: {exc}") from None
-        warning = integrator_accuracy_warning(device, "ros2w")  # the walker's default integrator
+        warning = integrator_accuracy_warning(device)  # the walker's default integration
         if warning is not None:
             print(f"geyer-sim launch: {warning}", file=sys.stderr, flush=True)
         device_file = args.device if args.device in SHIPPED else str(Path(args.device).resolve())

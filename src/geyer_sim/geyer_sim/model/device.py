@@ -46,7 +46,7 @@ from typing import Any
 
 import yaml
 
-from .parameters import ParameterError
+from .parameters import ParameterError, WalkerParameters, load_parameters
 from .sensors import JOINT_NAMES
 
 #: Joint kinds a device file may actuate; "ankle" means both ankles.
@@ -220,19 +220,49 @@ def device_from_tree(tree: Mapping[str, Any], source: str = "") -> DeviceSpec:
     return DeviceSpec(name, seed, actuators, tuple(masses), sensors, command, source)
 
 
-def integrator_accuracy_warning(device: DeviceSpec | None, integrator: str) -> str | None:
-    """A one-line warning when ``integrator`` is not known to meet its accuracy contract with
-    ``device`` (docs/devices.md, "Accuracy of the default integrator"), else None.
+def actuates_an_ankle(device: DeviceSpec | None) -> bool:
+    return device is not None and any(j.endswith("ankle") for j in device.actuators)
 
-    Measured (``benchmarks/device_accuracy.py``, 30 s walks against RK4 25 µs): with an
-    actuated ankle the default ``ros2w`` misses heel bounces and swing-foot scuffs the
-    reference has, and speed and stride differ by 5-11 %; tighter tolerances converge slowly
-    (1e-5: stride still +2.2 %). The hip exoskeleton meets the contract."""
-    if device is None or integrator != "ros2w" or not any(j.endswith("ankle") for j in device.actuators):
+
+def integration_with_device(params: WalkerParameters, device: DeviceSpec | None) -> WalkerParameters:
+    """``params`` with the integration ``ros2w`` needs for its accuracy contract with ``device``.
+
+    With an actuated ankle the walk is ill-conditioned (heel bounces, sub-millimetre swing-foot
+    scuffs; docs/devices.md, "Accuracy of the default integrator"): the reference's 25 µs
+    neural tick against ros2w's 250 µs alone moves its gait events by 5 ms within 2 s, and
+    tolerances above 3e-5 part the trajectories. So ros2w then uses the neural tick (and
+    largest step) ``integration.actuated_ankle_dt_s`` and the tolerance
+    ``integration.actuated_ankle_tolerance``, where finer than ``dt_s`` / ``tolerance``.
+    Without such a device (or with rk4) ``params`` is returned unchanged."""
+    if params.integrator != "ros2w" or not actuates_an_ankle(device):
+        return params
+    return params.with_overrides({
+        "integration.dt_s": min(params.dt_s, params["integration.actuated_ankle_dt_s"]),
+        "integration.tolerance": min(params["integration.tolerance"], params["integration.actuated_ankle_tolerance"]),
+    })
+
+
+def integrator_accuracy_warning(device: DeviceSpec | None, params: WalkerParameters | None = None) -> str | None:
+    """A one-line warning when ros2w is set looser than measured to meet its accuracy contract
+    with ``device`` (docs/devices.md, "Accuracy of the default integrator"), else None.
+
+    ``params`` default: the shipped defaults. Measured (``benchmarks/device_accuracy.py``,
+    30 s walks against RK4 25 µs): with an actuated ankle and ros2w's plain settings (250 µs
+    neural tick, tolerance 1e-3) speed and stride are 5-11 % off; with the shipped
+    ``integration.actuated_ankle_*`` every shipped device meets the contract."""
+    shipped = load_parameters()
+    params = shipped if params is None else params
+    if params.integrator != "ros2w" or not actuates_an_ankle(device):
         return None
-    return (f"warning: with device {device.name!r} (actuated ankles) the ros2w integrator does not meet "
-            "its accuracy contract (30 s walks: speed and stride 5-11 % off the rk4 25 us reference, "
-            "docs/devices.md); use --integrator rk4 --dt 2.5e-5 for numbers that must not depend on it")
+    used = integration_with_device(params, device)
+    if (used.dt_s <= shipped["integration.actuated_ankle_dt_s"]
+            and used["integration.tolerance"] <= shipped["integration.actuated_ankle_tolerance"]):
+        return None
+    return (f"warning: with device {device.name!r} (actuated ankles) ros2w at dt {used.dt_s:g} s, tolerance "
+            f"{used['integration.tolerance']:g} is looser than measured to meet its accuracy contract "
+            f"(integration.actuated_ankle_dt_s {shipped['integration.actuated_ankle_dt_s']:g}, "
+            f"integration.actuated_ankle_tolerance {shipped['integration.actuated_ankle_tolerance']:g}; "
+            "docs/devices.md)")
 
 
 def load_device(source: str | Path) -> DeviceSpec:

@@ -46,9 +46,9 @@ _CHOICES: dict[str, tuple[str, ...]] = {
 # Allowed ranges, first matching pattern wins (closed intervals). Broad on purpose: they
 # reject nonsense (negative masses, angles beyond a circle), not unusual experiments.
 _RANGES: tuple[tuple[str, float, float], ...] = (
-    (r"^integration\.dt_s$", 1e-6, 2e-3),
+    (r"^integration\.(actuated_ankle_)?dt_s$", 1e-6, 2e-3),
     (r"^integration\.neural_period_s$", 0.0, 1e-3),
-    (r"^integration\.tolerance$", 1e-7, 1e-1),
+    (r"^integration\.(actuated_ankle_)?tolerance$", 1e-7, 1e-1),
     (r"^integration\.event_step_s$", 1e-7, 1e-3),
     (r"^terrain\.slope_deg$", -30.0, 30.0),
     (r"^terrain\.step_height_m$", -0.5, 0.5),

@@ -21,7 +21,7 @@ import numpy as np
 from . import context, kernel
 from .body import N_LEG_POINTS, leg_points
 from .constants import ModelConstants, build_constants
-from .device import DeviceSpec
+from .device import DeviceSpec, integration_with_device
 from .device_io import DeviceIO
 from .dynamics import make_workspace
 from .integrator import make_stage_buffers, make_w_buffers
@@ -192,7 +192,8 @@ class Simulation:
         Its sensors and command path (:attr:`device_io`) work in control ticks of
         ``record_period_s``: each :meth:`advance` call is one tick of the command path.
         """
-        self.params = params if params is not None else load_parameters()
+        # ros2w with an actuated ankle: a finer neural tick and tolerance (integration_with_device)
+        self.params = integration_with_device(params if params is not None else load_parameters(), device)
         self.device = device
         self.constants: ModelConstants = build_constants(self.params, device=device)
         self._ny = NY if device is None else NY_DEVICE

@@ -139,3 +139,6 @@ integration:                         # the converged reference is: integrator rk
   neural_period_s: 0.0               # reflex update period; 0 = every dt_s (held in between)
   tolerance: 1.0e-3                  # ros2w: error per step, relative and on unit scales
   event_step_s: 2.5e-5               # ros2w: a contact-mode switch is located within this time
+  actuated_ankle_dt_s: 5.0e-5        # ros2w with a device actuating an ankle: neural tick and largest step
+  actuated_ankle_tolerance: 3.0e-5   # ros2w with a device actuating an ankle: error per step (both: where
+                                     # finer than dt_s / tolerance; docs/devices.md, Accuracy)
