@@ -2,7 +2,8 @@
 
 For each shipped device, unpowered (actuators worn, zero command) and with a controller
 (the hip exo with the AFO, the ankle devices with the time profile), a walk with the default
-integrator (adaptive ROS2 W-method, ``integration.tolerance`` 1e-3) and with the converged
+integrator (adaptive ROS2 W-method: tolerance 1e-3 and 250 µs tick, with an actuated ankle
+50 µs and 3e-5) and with the converged
 reference (RK4, 25 µs), and the figures of the accuracy contract (issue #10,
 ``bench_walk.py``): speed and stride time within 2 %, stance fraction within 0.01, the first
 five gait events within 5 ms, over 30 s. Also printed: the steady stride (median of the last
@@ -14,7 +15,8 @@ than 5 ms, the neural tick and tolerance ros2w used (with an actuated ankle the 
     .venv/bin/python benchmarks/device_accuracy.py [--duration 30] [--tolerance 1e-3 ...]
         [--cases ankle_emulator:none ...] [--set KEY=VALUE ...] [--json out/device_accuracy.json]
 
-``--set`` applies to the ros2w walks, e.g. ``--set integration.actuated_ankle_dt_s=2.5e-4
+``--set`` applies to the walks compared with the reference (``--set integration.integrator=rk4
+--set integration.dt_s=1.25e-5``: is the reference itself converged?), e.g. ``--set integration.actuated_ankle_dt_s=2.5e-4
 --set integration.actuated_ankle_tolerance=1e-3`` for ros2w's plain settings with an ankle
 device (the table before the actuated-ankle integration, docs/devices.md).
 
@@ -64,7 +66,7 @@ def walk(device_name: str, controller: str | None, overrides: dict, duration_s: 
         "stance": s["stance_fraction"], "first_five_s": [hs[1][0], to[0][0], hs[0][0], to[1][0], hs[1][1]],
         "events": events[:20], "steady_stride_s": float(np.median(late)) if len(late) else float("nan"),
         "short_strides": int(np.sum(strides < SHORT_STRIDE_S)), "cpu_s": cpu,
-        "dt_s": used.dt_s, "tolerance": used["integration.tolerance"],
+        "integrator": used.integrator, "dt_s": used.dt_s, "tolerance": used["integration.tolerance"],
     }
 
 
@@ -113,7 +115,8 @@ def main() -> None:
         for tol in args.tolerance:
             ours = walk(device_name, ctrl, {"integration.tolerance": tol, **extra}, args.duration)
             c = compare(ours, ref)
-            print(f"{'':<29} ros2w {ours['dt_s'] * 1e6:g} us {ours['tolerance']:<6g}: speed {c['speed_pct']:+.2f} % stride {c['stride_pct']:+.2f} % "
+            label = f"{ours['integrator']} {ours['dt_s'] * 1e6:g} us" + (f" {ours['tolerance']:g}" if ours["integrator"] == "ros2w" else "")
+            print(f"{'':<29} {label:<19}: speed {c['speed_pct']:+.2f} % stride {c['stride_pct']:+.2f} % "
                   f"(steady {c['steady_stride_pct']:+.2f} %) stance {c['stance']:.4f} first five "
                   f"{c['first_five_ms']:.1f} ms short strides {ours['short_strides']} fell {ours['fell']} -> "
                   f"{'meets' if c['meets_contract'] else 'FAILS'} the contract; first event off by > 5 ms: "

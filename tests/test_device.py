@@ -375,7 +375,10 @@ def test_default_integrator_tracks_rk4_with_a_device(name: str) -> None:
     changes the speed and stride of a 30 s walk by 5-10 %) and the mean stride within 2 %.
     With an ankle device this holds only with ros2w's finer actuated-ankle integration
     (``device.integration_with_device``); with its plain 250 µs tick and tolerance 1e-3 the
-    emulator's walk has 27 events instead of 38 (docs/devices.md, Accuracy)."""
+    emulator's walk has 27 events instead of 38 (docs/devices.md, Accuracy). The ankle walks
+    are ill-conditioned: at tolerances 1e-5 or 5e-5 the emulator's walk loses a scuff at
+    6.7 s. If a change of the integrator flips this, judge it with the 30 s benchmark
+    (benchmarks/device_accuracy.py), not by retuning the tolerance until this passes."""
     device = load_device(name)
     walks = {}
     for integrator, overrides in (("ros2w", {}), ("rk4", {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})):
