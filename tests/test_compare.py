@@ -173,8 +173,10 @@ def test_baseline_device_unpowered_wears_the_device_with_zero_command(tmp_path):
     reports = {}
     for baseline in ("no-device", "device-unpowered"):
         out = tmp_path / baseline
+        # window from 0 s: the default 3 s start falls back to the whole span when a 4 s
+        # baseline has no stride after 3 s, which would make the assisted figures differ too
         code, stdout = _compare(["--controller", "time_profile", "--device", "ankle_emulator", "--duration", "4",
-                                 "--baseline", baseline, "--out", str(out)])
+                                 "--baseline", baseline, "--window-start", "0", "--out", str(out)])
         assert code == 0
         reports[baseline] = json.loads((out / "comparison.json").read_text())
         assert reports[baseline]["inputs"]["baseline"] == baseline
