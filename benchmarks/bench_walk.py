@@ -8,6 +8,13 @@ fresh process (wall time, so machine load counts), and the steady speed, stride
 period, stance fraction and first-event errors against the reference.
 
     .venv/bin/python benchmarks/bench_walk.py [--duration 30] [--skip-reference]
+    .venv/bin/python benchmarks/bench_walk.py --baseline /tmp/old [--rounds 5]
+
+``--baseline SRC``: the default integrator of this tree against that of another source tree
+(e.g. ``git archive main | tar -x -C /tmp/old``; its numba cache in ``SRC/.numba_cache``),
+each walk in a fresh process, interleaved (new, old, new, old, ...) so that the load of a
+shared machine hits both alike; prints the median CPU real-time factor of each, their ratio
+and whether the two give the same rows bit for bit.
 
 Targets (issue 2): ≥ 20× real time on the converged gait; speed and stride within 2 %,
 stance within 0.01, first five events within 5 ms of the reference. Issue 10: cold start
@@ -18,6 +25,7 @@ not a test.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -40,6 +48,43 @@ STARTUP_SNIPPET = (
     "Simulation(load_parameters()).run(0.01);"
     "print(time.perf_counter()-t)"
 )
+
+
+WALK_SNIPPET = """
+import hashlib, json, sys, time
+from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.simulation import Simulation
+sim = Simulation(load_parameters(overrides=json.loads(sys.argv[1])))
+sim.run(0.01); sim.reset()
+c0 = time.process_time(); r = sim.run(float(sys.argv[2])); cpu = time.process_time() - c0
+print(json.dumps({"cpu_s": cpu, "rows_sha": hashlib.sha256(r.rows.tobytes()).hexdigest(),
+                  "steps": [int(v) for v in sim.step_stats]}))
+"""
+
+
+def walk_in_process(src: str | None, overrides: dict, duration_s: float) -> dict:
+    """One timed walk in a fresh process, from this tree (src None) or another source tree."""
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = os.path.join(src, "src", "geyer_sim")
+        env["NUMBA_CACHE_DIR"] = os.path.join(src, ".numba_cache")
+    out = subprocess.run([sys.executable, "-c", WALK_SNIPPET, json.dumps(overrides), str(duration_s)],
+                         env=env, check=True, capture_output=True, text=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def compare_with_baseline(src: str, duration_s: float, rounds: int, overrides: dict) -> None:
+    walk_in_process(src, overrides, 0.01)  # compile the baseline into its cache first
+    new, old = [], []
+    for _ in range(rounds):
+        new.append(walk_in_process(None, overrides, duration_s))
+        old.append(walk_in_process(src, overrides, duration_s))
+    rtf_new = sorted(duration_s / w["cpu_s"] for w in new)[rounds // 2]
+    rtf_old = sorted(duration_s / w["cpu_s"] for w in old)[rounds // 2]
+    same = {w["rows_sha"] for w in new} == {w["rows_sha"] for w in old} and len({w["rows_sha"] for w in new}) == 1
+    print(f"{overrides or 'default'} {duration_s:g} s walk, median of {rounds} interleaved fresh processes: "
+          f"this tree {rtf_new:.1f}x real time (CPU), baseline {rtf_old:.1f}x -> ratio {rtf_new / rtf_old:.2f}; "
+          f"rows bit for bit the same: {same}; steps this tree {new[0]['steps']}, baseline {old[0]['steps']}")
 
 
 def startup_time_s(cache_dir: str) -> float:
@@ -70,7 +115,12 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=30.0)
     parser.add_argument("--skip-reference", action="store_true")
     parser.add_argument("--startup-only", action="store_true")
+    parser.add_argument("--baseline", metavar="SRC", help="source tree to compare the default with")
+    parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
+    if args.baseline:
+        compare_with_baseline(args.baseline, args.duration, args.rounds, {})
+        return
 
     with tempfile.TemporaryDirectory() as cache:
         cold = startup_time_s(cache)

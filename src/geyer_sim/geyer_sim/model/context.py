@@ -16,7 +16,7 @@ import numba
 from numba.core import types
 from numba.experimental import structref
 
-from .kernel import advance_steps, advance_ticks_adaptive
+from .kernel import advance_steps, advance_ticks_adaptive, advance_ticks_adaptive_foh
 
 FIELDS = (
     "C", "W", "S", "B", "y", "z", "buf", "delayed", "counters", "h_state", "assist_phi", "met",
@@ -54,6 +54,16 @@ def new_context(
 def advance_adaptive(ctx, n_ticks, rows):
     """``kernel.advance_ticks_adaptive`` on the context's arrays."""
     return advance_ticks_adaptive(
+        ctx.y, ctx.z, ctx.buf, ctx.delayed, ctx.counters, ctx.h_state, ctx.C, ctx.W, ctx.B,
+        ctx.assist_phi, n_ticks, ctx.met, ctx.energy_j, ctx.record_every, rows,
+        ctx.stance_delayed, ctx.tolerance, ctx.event_step_s, ctx.stats, ctx.power, ctx.last_row,
+    )
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def advance_adaptive_foh(ctx, n_ticks, rows):
+    """``kernel.advance_ticks_adaptive_foh`` on the context's arrays."""
+    return advance_ticks_adaptive_foh(
         ctx.y, ctx.z, ctx.buf, ctx.delayed, ctx.counters, ctx.h_state, ctx.C, ctx.W, ctx.B,
         ctx.assist_phi, n_ticks, ctx.met, ctx.energy_j, ctx.record_every, rows,
         ctx.stance_delayed, ctx.tolerance, ctx.event_step_s, ctx.stats, ctx.power, ctx.last_row,

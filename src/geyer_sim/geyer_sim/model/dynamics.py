@@ -170,7 +170,15 @@ def device_derivatives(y, command_phi, C, W):
         W.dev_d_state[18 + j] = (motor - friction - delivered) / C.dev_inertia[j]
 
 
-@numba.njit(cache=True, error_model="numpy")
+# NO_NRT: the hot functions that are called, not inlined (``derivatives``, the integrator
+# steps, ``kernel.write_row``/``observe``) allocate nothing, so they are compiled without
+# numba's reference counting (``_nrt=False``). With it, every call increments and decrements
+# the count of each array argument at entry and exit, ≈ 110 atomic operations per call for
+# the ~50 arrays of C, W and the state: ≈ 0.45 µs of a 2.6 µs ``derivatives`` call
+# (docs/model_notes.md, "Core profile"). The caller keeps its references for the call's
+# duration, so borrowing is safe; the arithmetic and the results are the same bit for bit.
+# numba refuses to compile such a function if it ever allocates (an error, not a leak).
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def derivatives(y, z, stim, assist_phi, C, W, dy):
     """ẏ for state y with held stimulation (14,), assistance torque (6, φ-frame) and modes z.
 

@@ -18,7 +18,7 @@ import numpy as np
 from .body import copy_vector, foot_point_state
 from .contact import update_contact_mode
 from .dynamics import derivatives, ground_height, muscle_state
-from .integrator import rk4_step, ros2w_step
+from .integrator import rk4_step, ros2w_step, ros2w_step_ramp
 from .metabolics import muscles_metabolic_power_w
 from .muscles import force_length_factor
 from .reflexes import leg_stimulation, update_reflex_memories
@@ -174,7 +174,7 @@ def ce_force_and_fl(y, C, W, out_fce, out_fl, out_lnorm):
         out_lnorm[i] = l_norm
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
 def write_row(y, z, assist_phi, t, met_power, C, W, scratch, row):
     """The record row of state y at time t into ``row``; ``scratch`` (ny,) receives ẏ (unused).
 
@@ -242,7 +242,7 @@ def modes_differ(z_a, z_b):
     return False
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
 def observe(y, z, assist_phi, time_s, power, stance_delayed, C, W, scratch, last_row):
     """Write the row of the current state (what sensors and topics report) into last_row."""
     write_row(y, z, assist_phi, time_s, power, C, W, scratch, last_row)
@@ -334,6 +334,110 @@ def _ticks_adaptive_loop(
     return n_ticks, n_rows, FALL_NONE
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def stimulation_of_next_tick(buf, tick, C, z, z_scratch, delayed_next, stim_next):
+    """The stimulation tick ``tick`` + 1 will compute, computed now into ``stim_next``.
+
+    Every delay is at least one tick, so the delayed signals of the next tick are already in
+    the ring buffer; the reflex memories are updated on a copy of z (the real update happens
+    at the next tick, from the same values, so it gives the same stimulation bit for bit)."""
+    L = C.buf_len
+    for i in range(N_SIGNALS):
+        lag = signal_lag(i, C)
+        delayed_next[i] = buf[i, (tick + 1 - lag) % L] if tick + 1 >= lag else 0.0
+    copy_vector(z, z_scratch)
+    update_reflex_memories(delayed_next, z_scratch, C)
+    leg_stimulation(delayed_next, z_scratch, 0, C, stim_next)
+    leg_stimulation(delayed_next, z_scratch, 1, C, stim_next)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
+def _ticks_adaptive_foh_loop(
+    y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
+    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+):
+    """``_ticks_adaptive_loop`` with the stimulation as a first-order hold between ticks.
+
+    The held stimulation of the ``ros2w`` loop lags the reflexes by half a tick on average
+    and makes the tick the largest step. Here the stimulation ramps linearly from the value
+    of this tick, u_k, to that of the next, u_{k+1} (``stimulation_of_next_tick``): the
+    delayed signals of Simulink's transport delays interpolated linearly between samples,
+    applied to the reflex output. Sensors are still sampled and the reflex memories still
+    updated once per tick, so the tick can be longer (e.g. 1 ms) for the same accuracy.
+    Each step evaluates u at its two stage times (``integrator.ros2w_step_ramp``).
+    At the end of a tick z's stimulation is u_{k+1}, the value at the row's time.
+    """
+    sig = np.empty(N_SIGNALS)
+    fce = np.empty(14)
+    fl = np.empty(14)
+    lnorm = np.empty(14)
+    y_try = np.empty(y.shape[0])
+    z_try = np.empty(z.shape[0])
+    z_next = np.empty(z.shape[0])
+    delayed_next = np.empty(N_SIGNALS)
+    stim_tick = np.empty(14)
+    stim_next = np.empty(14)
+    stim_a = np.empty(14)
+    stim_b = np.empty(14)
+    n_rows = 0
+    T = C.dt
+    met_ticks = C.met_every
+    for n in range(n_ticks):
+        tick = counters[0]
+        muscle_state(y, C, W)
+        cause = fall_cause(y, C, W)
+        if cause != FALL_NONE:
+            return n, n_rows, cause
+        neural_tick(y, z, buf, delayed, tick, C, W, sig)
+        if tick % met_ticks == 0 and not accumulate_metabolic_energy(
+            y, z, C, W, met, T * met_ticks, power, energy_j, fce, fl, lnorm
+        ):
+            return n, n_rows, FALL_NON_FINITE
+        stimulation_of_next_tick(buf, tick, C, z, z_next, delayed_next, stim_next)
+        for i in range(14):
+            stim_tick[i] = z[Z_STIM + i]
+        t = 0.0
+        h_prop = h_state[0]
+        while T - t > 1e-12:
+            h = min(h_prop, T - t)
+            th0 = t / T
+            th1 = min((t + h) / T, 1.0)
+            for i in range(14):
+                du = stim_next[i] - stim_tick[i]
+                stim_a[i] = stim_tick[i] + th0 * du
+                stim_b[i] = stim_tick[i] + th1 * du
+            err = ros2w_step_ramp(
+                y, z, stim_a, stim_b, assist_phi, h, C, W, B, y_try, tolerance, tolerance
+            )
+            if not (err <= 1.0) and h > 1e-8:
+                stats[1] += 1
+                h_prop = h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
+                continue
+            copy_vector(z, z_try)
+            update_contacts(y_try, z_try, C, W)
+            if h > event_step_s and modes_differ(z, z_try):
+                stats[2] += 1
+                h_prop = max(0.25 * h, 0.999 * event_step_s)
+                continue
+            stats[0] += 1
+            copy_vector(y_try, y)
+            copy_vector(z_try, z)
+            t += h
+            grow = 4.0 if err < 1e-4 else min(4.0, max(0.2, 0.9 / math.sqrt(err)))
+            if h >= h_prop * 0.999 or grow < 1.0:
+                h_prop = h * grow
+        h_state[0] = min(h_prop, T)
+        counters[0] = tick + 1
+        for i in range(14):
+            z[Z_STIM + i] = stim_next[i]
+        stance_delayed_out[0] = delayed[SIG_STANCE]
+        stance_delayed_out[1] = delayed[N_SIG_PER_LEG + SIG_STANCE]
+        if (tick + 1) % record_every == 0 and n_rows < rows.shape[0]:
+            observe(y, z, assist_phi, (tick + 1) * T, power, stance_delayed_out, C, W, B.y_stage, rows[n_rows])
+            n_rows += 1
+    return n_ticks, n_rows, FALL_NONE
+
+
 @numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
 def _steps_loop(
     y, z, buf, delayed, counters, C, W, S, assist_phi, n_steps, met, energy_j,
@@ -398,4 +502,18 @@ def advance_steps(
         record_every, rows, stance_delayed_out, power,
     )
     observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, S.y_stage, last_row)
+    return result
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
+def advance_ticks_adaptive_foh(
+    y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
+    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, last_row,
+):
+    """First-order-hold W-method loop (``_ticks_adaptive_foh_loop``), then the final row."""
+    result = _ticks_adaptive_foh_loop(
+        y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
+        record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+    )
+    observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, B.y_stage, last_row)
     return result

@@ -34,7 +34,7 @@ def _shipped_variants() -> tuple[str, ...]:
 
 
 VARIANTS = _shipped_variants()
-INTEGRATORS = ("rk4", "ros2w")
+INTEGRATORS = ("rk4", "ros2w", "ros2w_foh")
 TERRAIN_KINDS = ("flat", "step", "slope")
 
 _CHOICES: dict[str, tuple[str, ...]] = {

@@ -204,7 +204,8 @@ class Simulation:
             raise ParameterError(
                 f"record_period_s: {record_period_s:g} s is not a multiple of integration.dt_s = {dt:g} s"
             )
-        self._adaptive = self.params.integrator == "ros2w"
+        self._advance_kernel = {"ros2w": context.advance_adaptive, "ros2w_foh": context.advance_adaptive_foh}.get(
+            self.params.integrator, context.advance_fixed)
         self._workspace = make_workspace()
         self._stages = make_stage_buffers(self._ny)
         self._w_buffers = make_w_buffers(self._ny)
@@ -325,8 +326,7 @@ class Simulation:
             else:  # one control tick of the command path (latency, packet loss)
                 self._assist_phi[:6] = clinical_to_phi_torque(self.device_io.command(assist_torque_nm))
         t0 = time.perf_counter()
-        advance = context.advance_adaptive if self._adaptive else context.advance_fixed
-        _, n_rows, cause = advance(self._context, n_steps, rows)
+        _, n_rows, cause = self._advance_kernel(self._context, n_steps, rows)
         self._wall_s += time.perf_counter() - t0
         self._track_events(rows[:n_rows])
         if cause != kernel.FALL_NONE:

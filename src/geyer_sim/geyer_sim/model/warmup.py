@@ -17,7 +17,8 @@ COLD_COMPILE_ESTIMATE_S = 90.0
 def _entry_points(integrator: str) -> list:
     from . import context, kernel, muscles
 
-    advance = context.advance_adaptive if integrator == "ros2w" else context.advance_fixed
+    advance = {"ros2w": context.advance_adaptive, "ros2w_foh": context.advance_adaptive_foh}.get(
+        integrator, context.advance_fixed)
     return [context.new_context, advance, kernel.observe, kernel.update_contacts, muscles.leg_mtu_lengths]
 
 

@@ -1,0 +1,97 @@
+"""Accuracy/speed table of the integrator settings a user may choose (issue 10, item 3).
+
+For each setting (integrator, tolerance, tick or step): a walk from Geyer's initial state,
+its speed on one core (simulated seconds per CPU second of this process; wall time counts
+the machine's other load, CPU time less so), the accepted and rejected steps per simulated
+second, and its deviation from the converged reference (RK4, 25 µs) on the figures of the
+accuracy contract: speed and stride time (limit 2 %), stance fraction (0.01), the first five
+gait events (5 ms). ``contract`` says whether a setting meets all four; ``fell`` whether it
+walked the whole time. Prints a Markdown table (docs/model_notes.md, "Integrator settings").
+
+    nice -n 12 .venv/bin/python benchmarks/integrator_table.py [--duration 30] [--rounds 2]
+
+``--rounds``: each setting's walk is timed that many times, interleaved over the settings,
+and the fastest CPU time is kept (the load of a shared machine only ever slows a walk down).
+A benchmark, not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from bench_walk import REFERENCE, first_events_s
+from geyer_sim.analysis.gait import summarise
+from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.simulation import Simulation
+
+RK4 = {"integration.integrator": "rk4"}
+FOH = {"integration.integrator": "ros2w_foh"}
+SETTINGS = {
+    "rk4, dt 25 us (reference)": REFERENCE,
+    "rk4, dt 50 us": {**RK4, "integration.dt_s": 5e-5},
+    "rk4, dt 100 us": {**RK4, "integration.dt_s": 1e-4},
+    "ros2w, tick 0.25 ms, tol 5e-4": {"integration.tolerance": 5e-4},
+    "ros2w, tick 0.25 ms, tol 1e-3 (default)": {},
+    "ros2w, tick 0.25 ms, tol 2e-3": {"integration.tolerance": 2e-3},
+    "ros2w, tick 0.25 ms, tol 5e-3": {"integration.tolerance": 5e-3},
+    "ros2w, tick 0.5 ms, tol 1e-3": {"integration.dt_s": 5e-4},
+    "ros2w, tick 1 ms, tol 1e-3": {"integration.dt_s": 1e-3},
+    "ros2w_foh, tick 0.25 ms, tol 1e-3": FOH,
+    "ros2w_foh, tick 1 ms, tol 5e-4": {**FOH, "integration.dt_s": 1e-3, "integration.tolerance": 5e-4},
+    "ros2w_foh, tick 1 ms, tol 1e-3": {**FOH, "integration.dt_s": 1e-3},
+    "ros2w_foh, tick 1 ms, tol 2e-3": {**FOH, "integration.dt_s": 1e-3, "integration.tolerance": 2e-3},
+}
+
+
+def timed(sim: Simulation, duration_s: float):
+    sim.reset()
+    cpu0 = time.process_time()
+    result = sim.run(duration_s)
+    return result, time.process_time() - cpu0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=30.0)
+    parser.add_argument("--rounds", type=int, default=2)
+    args = parser.parse_args()
+
+    sims = {}
+    for name, overrides in SETTINGS.items():
+        sims[name] = Simulation(load_parameters(overrides=overrides))
+        sims[name].run(0.01)  # compile or load outside the timing
+    best_cpu = dict.fromkeys(SETTINGS, float("inf"))
+    results = {}
+    for _ in range(args.rounds):
+        for name, sim in sims.items():
+            results[name], cpu = timed(sim, args.duration)
+            best_cpu[name] = min(best_cpu[name], cpu)
+            results[name] = (results[name], summarise(results[name]), sim.step_stats.copy())
+    ref, s_ref, _ = results[next(iter(SETTINGS))]
+    ev_ref = np.array(first_events_s(ref))
+
+    print(f"| setting | x real time (CPU) | CPU s per sim s | steps/s (rejected err, event) | speed % | "
+          f"stride % | stance | events ms | contract |  ({args.duration:g} s walks, best of {args.rounds})")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name in SETTINGS:
+        result, s, steps = results[name]
+        cpu = best_cpu[name]
+        if s["fell"] or not result.events.heel_strike_s[1][1:]:
+            print(f"| {name} | {args.duration / cpu:.1f} | {cpu / args.duration:.3f} | | fell at "
+                  f"{result.fall_time_s:.1f} s | | | | no |")
+            continue
+        d_speed = (s["mean_speed_mps"] / s_ref["mean_speed_mps"] - 1) * 100
+        d_stride = (s["stride_time_s"] / s_ref["stride_time_s"] - 1) * 100
+        d_stance = max(abs(s["stance_fraction"][k] - s_ref["stance_fraction"][k]) for k in ("left", "right"))
+        d_ev = np.abs(np.array(first_events_s(result)) - ev_ref).max() * 1e3
+        ok = abs(d_speed) <= 2 and abs(d_stride) <= 2 and d_stance <= 0.01 and d_ev <= 5
+        step_text = "" if not steps[0] else (
+            f"{steps[0] / args.duration:.0f} ({steps[1] / args.duration:.0f}, {steps[2] / args.duration:.0f})")
+        print(f"| {name} | {args.duration / cpu:.1f} | {cpu / args.duration:.3f} | {step_text} | {d_speed:+.2f} | "
+              f"{d_stride:+.2f} | {d_stance:.4f} | {d_ev:.1f} | {'yes' if ok else 'no'} |")
+
+
+if __name__ == "__main__":
+    main()

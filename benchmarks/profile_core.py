@@ -1,0 +1,186 @@
+"""Where one step of the walking core spends its time (issue 10, item 1).
+
+Walks the converged gait, snapshots the state every 10 ms over one stride (both single- and
+double-support phases, every contact mode), then times each part of the adaptive loop on
+those states, in a compiled loop of many repetitions (CPU time of this process):
+derivatives (one stage), the stiff Jacobian, the 11×11 LU of the W-method matrix, one
+block solve, a whole ROS2 step, the per-tick work (sensors, fall check, delay buffer and
+reflexes), the contact-mode update after an accepted step, the record row and the metabolic
+sample. With the counts of ``Simulation.step_stats`` over the timed walk it prints the
+budget of one simulated second: count × cost per part, against the measured total.
+
+    nice -n 12 .venv/bin/python benchmarks/profile_core.py [--duration 20] [--integrator ros2w]
+
+A benchmark, not a test. The first run compiles the timing loop (≈ 1 min, cached after).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numba
+import numpy as np
+from geyer_sim.model import kernel
+from geyer_sim.model.dynamics import derivatives, muscle_state
+from geyer_sim.model.integrator import ROS2_GAMMA, _w_solve, lu_factor, ros2w_step
+from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.simulation import Simulation
+from geyer_sim.model.state import NQ, Z_STIM
+from geyer_sim.model.stiff_jacobian import stiff_jacobian
+
+PARTS = (
+    "derivatives (one stage)",
+    "stiff Jacobian (K, D, CE diagonal)",
+    "W matrix + 11x11 LU",
+    "block solve (one stage)",
+    "whole ROS2 step",
+    "tick: sensors, fall check, delays, reflexes",
+    "contact-mode update + copies",
+    "record row (observe)",
+    "metabolic sample",
+)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _time_part(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, row, h):
+    """Run part ``part`` ``reps`` times, cycling over the snapshot states; returns a checksum
+    (so the work cannot be optimised away)."""
+    n_states = ys.shape[0]
+    ny = ys.shape[1]
+    y = np.empty(ny)
+    z = np.empty(zs.shape[1])
+    z2 = np.empty(zs.shape[1])
+    y_out = np.empty(ny)
+    sig = np.empty(delayed.shape[0])
+    fce = np.empty(14)
+    fl = np.empty(14)
+    lnorm = np.empty(14)
+    energy = np.zeros(14)
+    met = (np.ones(14), np.full(14, 0.5), np.full(14, 0.1), np.full(14, 10.0))
+    acc = 0.0
+    for r in range(reps):
+        s = r % n_states
+        for i in range(ny):
+            y[i] = ys[s, i]
+        for i in range(z.shape[0]):
+            z[i] = zs[s, i]
+        stim = z[Z_STIM : Z_STIM + 14]
+        if part == 0:
+            derivatives(y, z, stim, assist, C, W, B.f)
+            acc += B.f[NQ]
+        elif part == 1:
+            stiff_jacobian(y, z, C, W, B.K, B.D, B.ce_diag)
+            acc += B.K[3, 3]
+        elif part == 2:
+            g = ROS2_GAMMA * h
+            for i in range(NQ):
+                for j in range(NQ):
+                    B.A[i, j] = W.M_full[i, j] - g * B.D[i, j] - g * g * B.K[i, j]
+            lu_factor(B.A, B.piv)
+            acc += B.A[NQ - 1, NQ - 1]
+        elif part == 3:
+            _w_solve(B.f, h, B, B.k1)
+            acc += B.k1[NQ]
+        elif part == 4:
+            acc += ros2w_step(y, z, stim, assist, h, C, W, B, y_out, 1e-3, 1e-3)
+        elif part == 5:
+            muscle_state(y, C, W)
+            acc += kernel.fall_cause(y, C, W)
+            kernel.neural_tick(y, z, buf, delayed, 1000 + r, C, W, sig)
+            acc += z[Z_STIM]
+        elif part == 6:
+            for i in range(z.shape[0]):  # as the loop: modes of a trial copy, then kept
+                z2[i] = z[i]
+            kernel.update_contacts(y, z2, C, W)
+            for i in range(ny):
+                y_out[i] = y[i]
+            for i in range(z.shape[0]):
+                z[i] = z2[i]
+            acc += z[0]
+        elif part == 7:
+            kernel.observe(y, z, assist, 0.0, power, delayed, C, W, B.y_stage, row)
+            acc += row[5]
+        else:
+            muscle_state(y, C, W)
+            kernel.accumulate_metabolic_energy(y, z, C, W, met, 1e-3, power, energy, fce, fl, lnorm)
+            acc += power[0]
+    return acc
+
+
+def snapshots(sim: Simulation, start_s: float, span_s: float, every_s: float):
+    sim.run(start_s)
+    ys, zs = [], []
+    for _ in range(round(span_s / every_s)):
+        sim.advance(every_s)
+        ys.append(sim.y.copy())
+        zs.append(sim.z.copy())
+    return np.array(ys), np.array(zs)
+
+
+def part_costs_us(sim: Simulation, ys, zs, reps: int, h: float) -> list[float]:
+    args = (ys, zs, sim.constants, sim._workspace, sim._w_buffers, sim._buffer.copy(), sim._delayed.copy(), np.zeros(12),
+            np.zeros(14), np.zeros(kernel.N_COLUMNS), h)
+    costs = []
+    for part in range(len(PARTS)):
+        _time_part(part, 10, *args)  # compile / warm
+        c0 = time.process_time()
+        _time_part(part, reps, *args)
+        costs.append((time.process_time() - c0) / reps * 1e6)
+    return costs
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=20.0, help="timed walk for the counts (s)")
+    parser.add_argument("--reps", type=int, default=200_000)
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="parameter override, e.g. integration.dt_s=1e-3")
+    args = parser.parse_args()
+    overrides = {}
+    for item in args.set:
+        key, value = item.split("=", 1)
+        try:
+            overrides[key] = float(value)
+        except ValueError:
+            overrides[key] = value
+    params = load_parameters(overrides=overrides)
+
+    sim = Simulation(params)
+    sim.run(0.01)
+    sim.reset()
+    c0 = time.process_time()
+    sim.run(args.duration)
+    cpu = time.process_time() - c0
+    acc, rej_err, rej_ev = (int(v) for v in sim.step_stats)
+    dur = sim.time_s
+    ticks = dur / sim.constants.dt
+    print(f"{params.integrator}, {overrides or 'defaults'}: {dur:.0f} s walk, {cpu:.2f} CPU s "
+          f"({dur / cpu:.1f}x real time), {cpu / dur * 1e3:.1f} ms CPU per simulated s")
+    print(f"per simulated second: {acc / dur:.0f} accepted steps, {rej_err / dur:.0f} rejected by the "
+          f"error test, {rej_ev / dur:.0f} rejected at a contact event; {ticks / dur:.0f} neural ticks "
+          f"({acc / ticks:.2f} accepted steps per tick); mean accepted step {dur / acc * 1e6:.0f} us")
+
+    ys, zs = snapshots(Simulation(params), 10.0, 1.2, 0.01)
+    h = min(sim.constants.dt, dur / acc)
+    costs = part_costs_us(sim, ys, zs, args.reps, h)
+    attempts = (acc + rej_err + rej_ev) / dur
+    counts = [2 * attempts, attempts, attempts, 2 * attempts, None, ticks / dur, attempts,
+              1000.0 / 1.0, ticks / dur / sim.constants.met_every]
+    print(f"\n{'part':44s} {'us each':>8s} {'per sim s':>10s} {'ms CPU/sim s':>13s}")
+    budget = 0.0
+    for name, cost, count in zip(PARTS, costs, counts, strict=True):
+        if count is None:
+            print(f"{name:44s} {cost:8.2f} {'':>10s} {'(the sum of the four above)':>13s}")
+            continue
+        ms = cost * count / 1e3
+        budget += ms
+        print(f"{name:44s} {cost:8.2f} {count:10.0f} {ms:13.2f}")
+    total = cpu / dur * 1e3
+    print(f"{'sum of the parts':44s} {'':8s} {'':10s} {budget:13.2f}")
+    print(f"{'measured walk':44s} {'':8s} {'':10s} {total:13.2f}  (rest: loop, step control, "
+          f"copies, Python: {total - budget:.2f})")
+
+
+if __name__ == "__main__":
+    main()
