@@ -37,6 +37,8 @@ from .state import (
     N_SIGNALS,
     NQ,
     NY,
+    NY_DEVICE,
+    NZ,
     SIG_F_GAS,
     SIG_F_GLU,
     SIG_F_HAM,
@@ -56,8 +58,9 @@ from .state import (
     ZC_STICK,
 )
 
-# LOOP_INLINING: the loops and their wrappers are inlined (numba IR) into the one entry point
-# of each integrator (context.advance_adaptive / advance_fixed). Every separately compiled
+# LOOP_INLINING: the loops' wrappers are inlined (numba IR) into the one entry point of each
+# integrator (context.advance_adaptive / advance_fixed); the loops themselves are compiled
+# separately, without reference counting (LOOP_NO_NRT). Every separately compiled
 # caller re-optimizes, at LLVM level, the whole module of its callees linked into it; one
 # level fewer of such callers cut ≈ 20 s of a cold compile (docs/model_notes.md).
 FALL_NONE, FALL_NON_FINITE, FALL_HIP_HEIGHT, FALL_ANKLE, FALL_KNEE, FALL_HIP = range(6)
@@ -267,10 +270,28 @@ def accumulate_metabolic_energy(y, z, C, W, met, interval_s, power, energy_j, fc
     return True
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
+# LOOP_NO_NRT: the three loops are compiled without reference counting (see dynamics
+# NO_NRT): inlined, every access to one of the ~60 arrays of C, W and B in their body took
+# and dropped a reference (atomic operations, ≈ 3 µs per neural tick, a fifth of the walk).
+# So they allocate nothing: their scratch arrays are views of one ``work`` array that their
+# inlined wrappers allocate. They are one separately compiled level more (LOOP_INLINING).
+_MAX_NY, _MAX_NZ = NY_DEVICE, NZ  # the largest state sizes
+FOH_SCRATCH_START = N_SIGNALS + 3 * 14 + _MAX_NY + _MAX_NZ
+LOOP_SCRATCH_SIZE = FOH_SCRATCH_START + _MAX_NZ + N_SIGNALS + 4 * 14
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _loop_scratch(work, ny, nz):
+    """Views of ``work``: signals, CE force, f_L, normalised l_CE, trial y and trial z."""
+    o = N_SIGNALS + 3 * 14
+    return (work[0:N_SIGNALS], work[N_SIGNALS : N_SIGNALS + 14], work[N_SIGNALS + 14 : N_SIGNALS + 28],
+            work[N_SIGNALS + 28 : o], work[o : o + ny], work[o + _MAX_NY : o + _MAX_NY + nz])
+
+
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
-    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, work,
 ):
     """Adaptive ROS2 W-method between neural ticks of length C.dt; returns like advance_steps.
 
@@ -280,12 +301,7 @@ def _ticks_adaptive_loop(
     detection does the same job). Modes switch only between accepted steps.
     h_state[0]: proposed next step (s). stats: [accepted, rejected by error, rejected by event].
     """
-    sig = np.empty(N_SIGNALS)
-    fce = np.empty(14)
-    fl = np.empty(14)
-    lnorm = np.empty(14)
-    y_try = np.empty(y.shape[0])
-    z_try = np.empty(z.shape[0])
+    sig, fce, fl, lnorm, y_try, z_try = _loop_scratch(work, y.shape[0], z.shape[0])
     n_rows = 0
     T = C.dt
     met_ticks = C.met_every  # ticks are steps of C.dt here too
@@ -351,10 +367,10 @@ def stimulation_of_next_tick(buf, tick, C, z, z_scratch, delayed_next, stim_next
     leg_stimulation(delayed_next, z_scratch, 1, C, stim_next)
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_foh_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
-    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, work,
 ):
     """``_ticks_adaptive_loop`` with the stimulation as a first-order hold between ticks.
 
@@ -367,18 +383,16 @@ def _ticks_adaptive_foh_loop(
     Each step evaluates u at its two stage times (``integrator.ros2w_step_ramp``).
     At the end of a tick z's stimulation is u_{k+1}, the value at the row's time.
     """
-    sig = np.empty(N_SIGNALS)
-    fce = np.empty(14)
-    fl = np.empty(14)
-    lnorm = np.empty(14)
-    y_try = np.empty(y.shape[0])
-    z_try = np.empty(z.shape[0])
-    z_next = np.empty(z.shape[0])
-    delayed_next = np.empty(N_SIGNALS)
-    stim_tick = np.empty(14)
-    stim_next = np.empty(14)
-    stim_a = np.empty(14)
-    stim_b = np.empty(14)
+    sig, fce, fl, lnorm, y_try, z_try = _loop_scratch(work, y.shape[0], z.shape[0])
+    o = FOH_SCRATCH_START  # after _loop_scratch's part
+    nz = z.shape[0]
+    z_next = work[o : o + nz]
+    delayed_next = work[o + nz : o + nz + N_SIGNALS]
+    o += nz + N_SIGNALS
+    stim_tick = work[o : o + 14]
+    stim_next = work[o + 14 : o + 28]
+    stim_a = work[o + 28 : o + 42]
+    stim_b = work[o + 42 : o + 56]
     n_rows = 0
     T = C.dt
     met_ticks = C.met_every
@@ -438,20 +452,17 @@ def _ticks_adaptive_foh_loop(
     return n_ticks, n_rows, FALL_NONE
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
 def _steps_loop(
     y, z, buf, delayed, counters, C, W, S, assist_phi, n_steps, met, energy_j,
-    record_every, rows, stance_delayed_out, power,
+    record_every, rows, stance_delayed_out, power, work,
 ):
     """Advance up to n_steps; returns (steps done, rows written, fall code).
 
     counters[0] = global step index k (t = k·dt). ``met`` = (mass, fast-twitch fraction, l_opt,
     v_max) arrays of the metabolic model; ``energy_j`` (14,) accumulates metabolic energy.
     """
-    sig = np.empty(N_SIGNALS)
-    fce = np.empty(14)
-    fl = np.empty(14)
-    lnorm = np.empty(14)
+    sig, fce, fl, lnorm, _, _ = _loop_scratch(work, y.shape[0], z.shape[0])
     n_rows = 0
     dt = C.dt
     for n in range(n_steps):
@@ -486,6 +497,7 @@ def advance_ticks_adaptive(
     result = _ticks_adaptive_loop(
         y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
         record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+        np.empty(LOOP_SCRATCH_SIZE),
     )
     observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, B.y_stage, last_row)
     return result
@@ -499,7 +511,7 @@ def advance_steps(
     """Fixed-step RK4 loop (``_steps_loop``), then the row of the final state."""
     result = _steps_loop(
         y, z, buf, delayed, counters, C, W, S, assist_phi, n_steps, met, energy_j,
-        record_every, rows, stance_delayed_out, power,
+        record_every, rows, stance_delayed_out, power, np.empty(LOOP_SCRATCH_SIZE),
     )
     observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, S.y_stage, last_row)
     return result
@@ -514,6 +526,7 @@ def advance_ticks_adaptive_foh(
     result = _ticks_adaptive_foh_loop(
         y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
         record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+        np.empty(LOOP_SCRATCH_SIZE),
     )
     observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, B.y_stage, last_row)
     return result
