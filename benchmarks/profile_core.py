@@ -22,6 +22,7 @@ import time
 import numba
 import numpy as np
 from geyer_sim.model import kernel
+from geyer_sim.model.body import copy_matrix, mass_matrix_and_forces, solve_spd
 from geyer_sim.model.dynamics import derivatives, muscle_state
 from geyer_sim.model.integrator import ROS2_GAMMA, _w_solve, lu_factor, ros2w_step
 from geyer_sim.model.parameters import load_parameters
@@ -31,6 +32,9 @@ from geyer_sim.model.stiff_jacobian import stiff_jacobian
 
 PARTS = (
     "derivatives (one stage)",
+    "  of which muscle state (geometry, 14 Hill muscles)",
+    "  of which mass matrix, point kinematics",
+    "  of which 11x11 Cholesky solve",
     "stiff Jacobian (K, D, CE diagonal)",
     "W matrix + 11x11 LU",
     "block solve (one stage)",
@@ -46,18 +50,19 @@ PARTS = (
 def _time_part(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, row, h):
     """Run part ``part`` ``reps`` times, cycling over the snapshot states; returns a checksum
     (so the work cannot be optimised away)."""
+    ny, nz = ys.shape[1], zs.shape[1]
+    met = (np.ones(14), np.full(14, 0.5), np.full(14, 0.1), np.full(14, 10.0))
+    return _time_part_loop(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, row, h, np.empty(ny),
+                           np.empty(nz), np.empty(nz), np.empty(ny), np.empty(delayed.shape[0]),
+                           np.empty((4, 14)), met)
+
+
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # as the loops (kernel LOOP_NO_NRT)
+def _time_part_loop(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, row, h, y, z, z2, y_out,
+                    sig, work14, met):
     n_states = ys.shape[0]
     ny = ys.shape[1]
-    y = np.empty(ny)
-    z = np.empty(zs.shape[1])
-    z2 = np.empty(zs.shape[1])
-    y_out = np.empty(ny)
-    sig = np.empty(delayed.shape[0])
-    fce = np.empty(14)
-    fl = np.empty(14)
-    lnorm = np.empty(14)
-    energy = np.zeros(14)
-    met = (np.ones(14), np.full(14, 0.5), np.full(14, 0.1), np.full(14, 10.0))
+    fce, fl, lnorm, energy = work14[0], work14[1], work14[2], work14[3]
     acc = 0.0
     for r in range(reps):
         s = r % n_states
@@ -70,26 +75,36 @@ def _time_part(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, row, h)
             derivatives(y, z, stim, assist, C, W, B.f)
             acc += B.f[NQ]
         elif part == 1:
+            muscle_state(y, C, W)
+            acc += W.force[3]
+        elif part == 2:
+            mass_matrix_and_forces(y[:NQ], y[NQ : 2 * NQ], C, W.pos, W.vel, W.jac, W.bias, W.coef, W.M, W.rhs)
+            acc += W.M[3, 3]
+        elif part == 3:
+            copy_matrix(W.M_full, W.M)
+            solve_spd(W.M, W.rhs, W.qdd)
+            acc += W.qdd[3]
+        elif part == 4:
             stiff_jacobian(y, z, C, W, B.K, B.D, B.ce_diag)
             acc += B.K[3, 3]
-        elif part == 2:
+        elif part == 5:
             g = ROS2_GAMMA * h
             for i in range(NQ):
                 for j in range(NQ):
                     B.A[i, j] = W.M_full[i, j] - g * B.D[i, j] - g * g * B.K[i, j]
             lu_factor(B.A, B.piv)
             acc += B.A[NQ - 1, NQ - 1]
-        elif part == 3:
+        elif part == 6:
             _w_solve(B.f, h, B, B.k1)
             acc += B.k1[NQ]
-        elif part == 4:
+        elif part == 7:
             acc += ros2w_step(y, z, stim, assist, h, C, W, B, y_out, 1e-3, 1e-3)
-        elif part == 5:
+        elif part == 8:
             muscle_state(y, C, W)
             acc += kernel.fall_cause(y, C, W)
             kernel.neural_tick(y, z, buf, delayed, 1000 + r, C, W, sig)
             acc += z[Z_STIM]
-        elif part == 6:
+        elif part == 9:
             for i in range(z.shape[0]):  # as the loop: modes of a trial copy, then kept
                 z2[i] = z[i]
             kernel.update_contacts(y, z2, C, W)
@@ -98,7 +113,7 @@ def _time_part(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, row, h)
             for i in range(z.shape[0]):
                 z[i] = z2[i]
             acc += z[0]
-        elif part == 7:
+        elif part == 10:
             kernel.observe(y, z, assist, 0.0, power, delayed, C, W, B.y_stage, row)
             acc += row[5]
         else:
@@ -165,13 +180,14 @@ def main() -> None:
     h = min(sim.constants.dt, dur / acc)
     costs = part_costs_us(sim, ys, zs, args.reps, h)
     attempts = (acc + rej_err + rej_ev) / dur
-    counts = [2 * attempts, attempts, attempts, 2 * attempts, None, ticks / dur, attempts,
+    counts = [2 * attempts, None, None, None, attempts, attempts, 2 * attempts, None, ticks / dur, attempts,
               1000.0 / 1.0, ticks / dur / sim.constants.met_every]
     print(f"\n{'part':44s} {'us each':>8s} {'per sim s':>10s} {'ms CPU/sim s':>13s}")
     budget = 0.0
     for name, cost, count in zip(PARTS, costs, counts, strict=True):
         if count is None:
-            print(f"{name:44s} {cost:8.2f} {'':>10s} {'(the sum of the four above)':>13s}")
+            note = "(2 stages, Jacobian, LU, 2 solves)" if name.startswith("whole") else ""
+            print(f"{name:44s} {cost:8.2f} {'':>10s} {note:>13s}")
             continue
         ms = cost * count / 1e3
         budget += ms
