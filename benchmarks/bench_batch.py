@@ -49,18 +49,19 @@ def _warm(overrides: dict) -> None:
     _SIM["overrides"] = overrides
 
 
-def walk(index: int, n_walks: int, duration_s: float) -> tuple[float, float, float]:
-    """One population member's walk; returns (wall s, CPU s, distance m)."""
+def walk(index: int, n_walks: int, duration_s: float) -> tuple[float, float, float, float, float]:
+    """One population member's walk; returns (wall s, CPU s, distance m, set-up wall s, set-up CPU s)."""
     from geyer_sim.model.parameters import load_parameters
     from geyer_sim.model.simulation import Simulation
 
+    t0, s0 = time.perf_counter(), time.process_time()
     overrides = dict(_SIM["overrides"])
     base = load_parameters(overrides=overrides)["initial_state.forward_velocity_m_s"]
     overrides["initial_state.forward_velocity_m_s"] = base * (0.98 + 0.04 * index / max(1, n_walks - 1))
     sim = Simulation(load_parameters(overrides=overrides), keep_history=False)
     c0, w0 = time.process_time(), time.perf_counter()
     sim.run(duration_s)
-    return time.perf_counter() - w0, time.process_time() - c0, float(sim.y[0])
+    return time.perf_counter() - w0, time.process_time() - c0, float(sim.y[0]), w0 - t0, c0 - s0
 
 
 def main() -> None:
@@ -90,10 +91,15 @@ def main() -> None:
 
     ideal = n / cores * one_wall
     mean_cpu = sum(b[1] for b in batch) / n
+    mean_wall = sum(b[0] for b in batch) / n
+    mean_setup = sum(b[3] for b in batch) / n
+    mean_setup_cpu = sum(b[4] for b in batch) / n
     print(f"one walk of {args.duration:g} s alone: {one_wall:.2f} s wall, {one_cpu:.2f} s CPU "
           f"({args.duration / one_cpu:.1f}x real time per CPU s); {overrides or 'default settings'}")
     print(f"{n} walks on {cores} processes: {batch_wall:.2f} s wall; ideal N/cores x one walk = "
           f"{ideal:.2f} s -> ratio {batch_wall / ideal:.3f} (target <= {TARGET_RATIO})")
+    print(f"per walk in the batch: {mean_wall:.2f} s wall walking + {mean_setup:.2f} s wall "
+          f"({mean_setup_cpu:.3f} s CPU) set-up (parameters, Simulation), vs alone {one_wall:.2f} s wall walking")
     print(f"CPU per walk in the batch {mean_cpu:.2f} s vs alone {one_cpu:.2f} s -> ratio "
           f"{mean_cpu / one_cpu:.3f}; load average {load0:.1f} -> {load1:.1f} on {os.cpu_count()} CPUs "
           f"(other work on the machine inflates the wall ratio)")

@@ -46,10 +46,12 @@ SETTINGS = {
 
 
 def timed(sim: Simulation, duration_s: float):
+    """One walk from the initial state: (result, CPU s, step counts of this walk)."""
     sim.reset()
+    steps0 = sim.step_stats.copy()  # reset() does not clear the counters
     cpu0 = time.process_time()
     result = sim.run(duration_s)
-    return result, time.process_time() - cpu0
+    return result, time.process_time() - cpu0, sim.step_stats - steps0
 
 
 def main() -> None:
@@ -66,9 +68,9 @@ def main() -> None:
     results = {}
     for _ in range(args.rounds):
         for name, sim in sims.items():
-            results[name], cpu = timed(sim, args.duration)
+            result, cpu, steps = timed(sim, args.duration)
             best_cpu[name] = min(best_cpu[name], cpu)
-            results[name] = (results[name], summarise(results[name]), sim.step_stats.copy())
+            results[name] = (result, summarise(result), steps)
     ref, s_ref, _ = results[next(iter(SETTINGS))]
     ev_ref = np.array(first_events_s(ref))
 
