@@ -134,7 +134,7 @@ terrain:
   slope_deg: 0.0                     # >0 uphill
 
 integration:                         # the converged reference is: integrator rk4, dt_s 2.5e-5
-  integrator: ros2w                  # ros2w (adaptive W-method, default) | rk4 (fixed step)
+  integrator: ros2w                  # ros2w (adaptive W-method, default) | ros2w_foh (ramped stimulation) | rk4 (fixed step)
   dt_s: 2.5e-4                       # rk4: the step; ros2w: the neural tick (largest step)
   neural_period_s: 0.0               # reflex update period; 0 = every dt_s (held in between)
   tolerance: 1.0e-3                  # ros2w: error per step, relative and on unit scales
