@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from geyer_sim.model import kernel
 from geyer_sim.model.dynamics import muscle_state
-from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.parameters import ParameterError, load_parameters
 from geyer_sim.model.simulation import Simulation
 from geyer_sim.model.state import N_SIGNALS, Z_STIM
 
@@ -42,3 +42,9 @@ def test_a_1ms_tick_walks_the_reference_events():
     for a, b in ((hs[1][0], hs_r[1][0]), (to[0][0], to_r[0][0]), (hs[0][0], hs_r[0][0]),
                  (to[1][0], to_r[1][0]), (hs[1][1], hs_r[1][1])):
         assert a == pytest.approx(b, abs=0.005)
+
+
+def test_a_delay_shorter_than_a_tick_is_refused():
+    # the ramp needs the next tick's delayed signals, which a zero delay has not sampled yet
+    with pytest.raises(ParameterError, match="ros2w_foh needs every reflex delay"):
+        Simulation(load_parameters(overrides={**FOH_1MS, "reflexes.delay_short_s": 0.0}))

@@ -272,7 +272,8 @@ def accumulate_metabolic_energy(y, z, C, W, met, interval_s, power, energy_j, fc
 
 # LOOP_NO_NRT: the three loops are compiled without reference counting (see dynamics
 # NO_NRT): inlined, every access to one of the ~60 arrays of C, W and B in their body took
-# and dropped a reference (atomic operations, ≈ 3 µs per neural tick, a fifth of the walk).
+# and dropped a reference (atomic operations: ≈ 20 of the 57 ms CPU per simulated second
+# before, docs/model_notes.md "Core speed").
 # So they allocate nothing: their scratch arrays are views of one ``work`` array that their
 # inlined wrappers allocate. They are one separately compiled level more (LOOP_INLINING).
 _MAX_NY, _MAX_NZ = NY_DEVICE, NZ  # the largest state sizes

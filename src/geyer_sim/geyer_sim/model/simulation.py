@@ -206,6 +206,10 @@ class Simulation:
             )
         self._advance_kernel = {"ros2w": context.advance_adaptive, "ros2w_foh": context.advance_adaptive_foh}.get(
             self.params.integrator, context.advance_fixed)
+        if self.params.integrator == "ros2w_foh" and min(
+                self.constants.lag_long, self.constants.lag_mid, self.constants.lag_short) < 1:
+            raise ParameterError("integration.integrator: ros2w_foh needs every reflex delay to be at least "
+                                 "one neural tick (integration.dt_s); it reads the next tick's delayed signals")
         self._workspace = make_workspace()
         self._stages = make_stage_buffers(self._ny)
         self._w_buffers = make_w_buffers(self._ny)
