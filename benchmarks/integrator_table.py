@@ -6,7 +6,7 @@ the machine's other load, CPU time less so), the accepted and rejected steps per
 second, and its deviation from the converged reference (RK4, 25 µs) on the figures of the
 accuracy contract: speed and stride time (limit 2 %), stance fraction (0.01), the first five
 gait events (5 ms). ``contract`` says whether a setting meets all four; ``fell`` whether it
-walked the whole time. Prints a Markdown table (docs/model_notes.md, "Integrator settings").
+walked the whole time. Prints a Markdown table (docs/model_notes.md, "Core speed").
 
     nice -n 12 .venv/bin/python benchmarks/integrator_table.py [--duration 30] [--rounds 2]
 

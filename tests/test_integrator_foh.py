@@ -2,7 +2,7 @@
 
 Its stimulation at the end of a tick must be the one the next neural tick computes (the
 ramp ends where the next one starts: continuous stimulation), and with a 1 ms tick it must
-still walk the reference's first events (docs/model_notes.md, "Integrator settings").
+still walk the reference's first events (docs/model_notes.md, "Core speed").
 """
 
 import numpy as np

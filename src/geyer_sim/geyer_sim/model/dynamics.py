@@ -175,7 +175,7 @@ def device_derivatives(y, command_phi, C, W):
 # numba's reference counting (``_nrt=False``). With it, every call increments and decrements
 # the count of each array argument at entry and exit, ≈ 110 atomic operations per call for
 # the ~50 arrays of C, W and the state: ≈ 0.45 µs of a 2.6 µs ``derivatives`` call
-# (docs/model_notes.md, "Core profile"). The caller keeps its references for the call's
+# (docs/model_notes.md, "Core speed"). The caller keeps its references for the call's
 # duration, so borrowing is safe; the arithmetic and the results are the same bit for bit.
 # numba refuses to compile such a function if it ever allocates (an error, not a leak).
 @numba.njit(cache=True, error_model="numpy", _nrt=False)
