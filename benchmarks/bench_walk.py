@@ -16,7 +16,8 @@ each walk in a fresh process, interleaved (new, old, new, old, ...) so that the 
 shared machine hits both alike; prints the median CPU real-time factor of each, their ratio
 and whether the two give the same rows bit for bit.
 
-Targets (issue 2): ≥ 20× real time on the converged gait; speed and stride within 2 %,
+Targets: ≥ 60× real time on the converged gait (issue 10; issue 2 asked for 20×, 3× of
+today's is what ``--baseline`` checks); speed and stride within 2 %,
 stance within 0.01, first five events within 5 ms of the reference. Issue 10: cold start
 ≤ 20 s, warm start ≤ 1.5 s. ``--startup-only`` measures the start-up alone. A benchmark,
 not a test.
@@ -38,7 +39,8 @@ from geyer_sim.model.parameters import load_parameters
 from geyer_sim.model.simulation import Simulation
 
 REFERENCE = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}
-TARGET_RTF = 20.0
+TARGET_RTF = 60.0  # issue 10 item 2 (issue 2 asked for 20)
+TARGET_SPEEDUP = 3.0  # issue 10 item 2: new default against the old, --baseline
 TARGET_COLD_START_S = 20.0  # issue 10 item 4: empty numba cache
 TARGET_WARM_START_S = 1.5
 STARTUP_SNIPPET = (
@@ -83,7 +85,8 @@ def compare_with_baseline(src: str, duration_s: float, rounds: int, overrides: d
     rtf_old = sorted(duration_s / w["cpu_s"] for w in old)[rounds // 2]
     same = {w["rows_sha"] for w in new} == {w["rows_sha"] for w in old} and len({w["rows_sha"] for w in new}) == 1
     print(f"{overrides or 'default'} {duration_s:g} s walk, median of {rounds} interleaved fresh processes: "
-          f"this tree {rtf_new:.1f}x real time (CPU), baseline {rtf_old:.1f}x -> ratio {rtf_new / rtf_old:.2f}; "
+          f"this tree {rtf_new:.1f}x real time (CPU), baseline {rtf_old:.1f}x -> ratio {rtf_new / rtf_old:.2f} "
+          f"(target {TARGET_SPEEDUP:g}); "
           f"rows bit for bit the same: {same}; steps this tree {new[0]['steps']}, baseline {old[0]['steps']}")
 
 
