@@ -18,7 +18,7 @@ import numpy as np
 from .body import copy_vector, foot_point_state
 from .contact import update_contact_mode
 from .dynamics import derivatives, ground_height, muscle_state
-from .integrator import rk4_step, ros2w_step
+from .integrator import rk4_step, ros2w_step, ros2w_step_ramp
 from .metabolics import muscles_metabolic_power_w
 from .muscles import force_length_factor
 from .reflexes import leg_stimulation, update_reflex_memories
@@ -37,6 +37,8 @@ from .state import (
     N_SIGNALS,
     NQ,
     NY,
+    NY_DEVICE,
+    NZ,
     SIG_F_GAS,
     SIG_F_GLU,
     SIG_F_HAM,
@@ -56,8 +58,9 @@ from .state import (
     ZC_STICK,
 )
 
-# LOOP_INLINING: the loops and their wrappers are inlined (numba IR) into the one entry point
-# of each integrator (context.advance_adaptive / advance_fixed). Every separately compiled
+# LOOP_INLINING: the loops' wrappers are inlined (numba IR) into the one entry point of each
+# integrator (context.advance_adaptive / advance_fixed); the loops themselves are compiled
+# separately, without reference counting (LOOP_NO_NRT). Every separately compiled
 # caller re-optimizes, at LLVM level, the whole module of its callees linked into it; one
 # level fewer of such callers cut ≈ 20 s of a cold compile (docs/model_notes.md).
 FALL_NONE, FALL_NON_FINITE, FALL_HIP_HEIGHT, FALL_ANKLE, FALL_KNEE, FALL_HIP = range(6)
@@ -174,7 +177,7 @@ def ce_force_and_fl(y, C, W, out_fce, out_fl, out_lnorm):
         out_lnorm[i] = l_norm
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
 def write_row(y, z, assist_phi, t, met_power, C, W, scratch, row):
     """The record row of state y at time t into ``row``; ``scratch`` (ny,) receives ẏ (unused).
 
@@ -242,7 +245,7 @@ def modes_differ(z_a, z_b):
     return False
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
 def observe(y, z, assist_phi, time_s, power, stance_delayed, C, W, scratch, last_row):
     """Write the row of the current state (what sensors and topics report) into last_row."""
     write_row(y, z, assist_phi, time_s, power, C, W, scratch, last_row)
@@ -267,10 +270,29 @@ def accumulate_metabolic_energy(y, z, C, W, met, interval_s, power, energy_j, fc
     return True
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
+# LOOP_NO_NRT: the three loops are compiled without reference counting (see dynamics
+# NO_NRT): inlined, every access to one of the ~60 arrays of C, W and B in their body took
+# and dropped a reference (atomic operations: ≈ 20 of the 57 ms CPU per simulated second
+# before, docs/model_notes.md "Core speed").
+# So they allocate nothing: their scratch arrays are views of one ``work`` array that their
+# inlined wrappers allocate. They are one separately compiled level more (LOOP_INLINING).
+_MAX_NY, _MAX_NZ = NY_DEVICE, NZ  # the largest state sizes
+FOH_SCRATCH_START = N_SIGNALS + 3 * 14 + _MAX_NY + _MAX_NZ
+LOOP_SCRATCH_SIZE = FOH_SCRATCH_START + _MAX_NZ + N_SIGNALS + 4 * 14
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _loop_scratch(work, ny, nz):
+    """Views of ``work``: signals, CE force, f_L, normalised l_CE, trial y and trial z."""
+    o = N_SIGNALS + 3 * 14
+    return (work[0:N_SIGNALS], work[N_SIGNALS : N_SIGNALS + 14], work[N_SIGNALS + 14 : N_SIGNALS + 28],
+            work[N_SIGNALS + 28 : o], work[o : o + ny], work[o + _MAX_NY : o + _MAX_NY + nz])
+
+
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
-    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, work,
 ):
     """Adaptive ROS2 W-method between neural ticks of length C.dt; returns like advance_steps.
 
@@ -280,12 +302,7 @@ def _ticks_adaptive_loop(
     detection does the same job). Modes switch only between accepted steps.
     h_state[0]: proposed next step (s). stats: [accepted, rejected by error, rejected by event].
     """
-    sig = np.empty(N_SIGNALS)
-    fce = np.empty(14)
-    fl = np.empty(14)
-    lnorm = np.empty(14)
-    y_try = np.empty(y.shape[0])
-    z_try = np.empty(z.shape[0])
+    sig, fce, fl, lnorm, y_try, z_try = _loop_scratch(work, y.shape[0], z.shape[0])
     n_rows = 0
     T = C.dt
     met_ticks = C.met_every  # ticks are steps of C.dt here too
@@ -334,20 +351,119 @@ def _ticks_adaptive_loop(
     return n_ticks, n_rows, FALL_NONE
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def stimulation_of_next_tick(buf, tick, C, z, z_scratch, delayed_next, stim_next):
+    """The stimulation tick ``tick`` + 1 will compute, computed now into ``stim_next``.
+
+    Every delay is at least one tick, so the delayed signals of the next tick are already in
+    the ring buffer; the reflex memories are updated on a copy of z (the real update happens
+    at the next tick, from the same values, so it gives the same stimulation bit for bit)."""
+    L = C.buf_len
+    for i in range(N_SIGNALS):
+        lag = signal_lag(i, C)
+        delayed_next[i] = buf[i, (tick + 1 - lag) % L] if tick + 1 >= lag else 0.0
+    copy_vector(z, z_scratch)
+    update_reflex_memories(delayed_next, z_scratch, C)
+    leg_stimulation(delayed_next, z_scratch, 0, C, stim_next)
+    leg_stimulation(delayed_next, z_scratch, 1, C, stim_next)
+
+
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
+def _ticks_adaptive_foh_loop(
+    y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
+    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, work,
+):
+    """``_ticks_adaptive_loop`` with the stimulation as a first-order hold between ticks.
+
+    The held stimulation of the ``ros2w`` loop lags the reflexes by half a tick on average
+    and makes the tick the largest step. Here the stimulation ramps linearly from the value
+    of this tick, u_k, to that of the next, u_{k+1} (``stimulation_of_next_tick``): the
+    delayed signals of Simulink's transport delays interpolated linearly between samples,
+    applied to the reflex output. Sensors are still sampled and the reflex memories still
+    updated once per tick, so the tick can be longer (e.g. 1 ms) for the same accuracy.
+    Each step evaluates u at its two stage times (``integrator.ros2w_step_ramp``).
+    At the end of a tick z's stimulation is u_{k+1}, the value at the row's time.
+    """
+    sig, fce, fl, lnorm, y_try, z_try = _loop_scratch(work, y.shape[0], z.shape[0])
+    o = FOH_SCRATCH_START  # after _loop_scratch's part
+    nz = z.shape[0]
+    z_next = work[o : o + nz]
+    delayed_next = work[o + nz : o + nz + N_SIGNALS]
+    o += nz + N_SIGNALS
+    stim_tick = work[o : o + 14]
+    stim_next = work[o + 14 : o + 28]
+    stim_a = work[o + 28 : o + 42]
+    stim_b = work[o + 42 : o + 56]
+    n_rows = 0
+    T = C.dt
+    met_ticks = C.met_every
+    for n in range(n_ticks):
+        tick = counters[0]
+        muscle_state(y, C, W)
+        cause = fall_cause(y, C, W)
+        if cause != FALL_NONE:
+            return n, n_rows, cause
+        neural_tick(y, z, buf, delayed, tick, C, W, sig)
+        if tick % met_ticks == 0 and not accumulate_metabolic_energy(
+            y, z, C, W, met, T * met_ticks, power, energy_j, fce, fl, lnorm
+        ):
+            return n, n_rows, FALL_NON_FINITE
+        stimulation_of_next_tick(buf, tick, C, z, z_next, delayed_next, stim_next)
+        for i in range(14):
+            stim_tick[i] = z[Z_STIM + i]
+        t = 0.0
+        h_prop = h_state[0]
+        while T - t > 1e-12:
+            h = min(h_prop, T - t)
+            th0 = t / T
+            th1 = min((t + h) / T, 1.0)
+            for i in range(14):
+                du = stim_next[i] - stim_tick[i]
+                stim_a[i] = stim_tick[i] + th0 * du
+                stim_b[i] = stim_tick[i] + th1 * du
+            err = ros2w_step_ramp(
+                y, z, stim_a, stim_b, assist_phi, h, C, W, B, y_try, tolerance, tolerance
+            )
+            if not (err <= 1.0) and h > 1e-8:
+                stats[1] += 1
+                h_prop = h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
+                continue
+            copy_vector(z, z_try)
+            update_contacts(y_try, z_try, C, W)
+            if h > event_step_s and modes_differ(z, z_try):
+                stats[2] += 1
+                h_prop = max(0.25 * h, 0.999 * event_step_s)
+                continue
+            stats[0] += 1
+            copy_vector(y_try, y)
+            copy_vector(z_try, z)
+            t += h
+            grow = 4.0 if err < 1e-4 else min(4.0, max(0.2, 0.9 / math.sqrt(err)))
+            if h >= h_prop * 0.999 or grow < 1.0:
+                h_prop = h * grow
+        h_state[0] = min(h_prop, T)
+        counters[0] = tick + 1
+        for i in range(14):
+            z[Z_STIM + i] = stim_next[i]
+        stance_delayed_out[0] = delayed[SIG_STANCE]
+        stance_delayed_out[1] = delayed[N_SIG_PER_LEG + SIG_STANCE]
+        if (tick + 1) % record_every == 0 and n_rows < rows.shape[0]:
+            observe(y, z, assist_phi, (tick + 1) * T, power, stance_delayed_out, C, W, B.y_stage, rows[n_rows])
+            n_rows += 1
+    return n_ticks, n_rows, FALL_NONE
+
+
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
 def _steps_loop(
     y, z, buf, delayed, counters, C, W, S, assist_phi, n_steps, met, energy_j,
-    record_every, rows, stance_delayed_out, power,
+    record_every, rows, stance_delayed_out, power, work,
 ):
     """Advance up to n_steps; returns (steps done, rows written, fall code).
 
     counters[0] = global step index k (t = k·dt). ``met`` = (mass, fast-twitch fraction, l_opt,
     v_max) arrays of the metabolic model; ``energy_j`` (14,) accumulates metabolic energy.
     """
-    sig = np.empty(N_SIGNALS)
-    fce = np.empty(14)
-    fl = np.empty(14)
-    lnorm = np.empty(14)
+    sig, fce, fl, lnorm, _, _ = _loop_scratch(work, y.shape[0], z.shape[0])
     n_rows = 0
     dt = C.dt
     for n in range(n_steps):
@@ -382,6 +498,7 @@ def advance_ticks_adaptive(
     result = _ticks_adaptive_loop(
         y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
         record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+        np.empty(LOOP_SCRATCH_SIZE),
     )
     observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, B.y_stage, last_row)
     return result
@@ -395,7 +512,22 @@ def advance_steps(
     """Fixed-step RK4 loop (``_steps_loop``), then the row of the final state."""
     result = _steps_loop(
         y, z, buf, delayed, counters, C, W, S, assist_phi, n_steps, met, energy_j,
-        record_every, rows, stance_delayed_out, power,
+        record_every, rows, stance_delayed_out, power, np.empty(LOOP_SCRATCH_SIZE),
     )
     observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, S.y_stage, last_row)
+    return result
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")  # see LOOP_INLINING
+def advance_ticks_adaptive_foh(
+    y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
+    record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, last_row,
+):
+    """First-order-hold W-method loop (``_ticks_adaptive_foh_loop``), then the final row."""
+    result = _ticks_adaptive_foh_loop(
+        y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
+        record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
+        np.empty(LOOP_SCRATCH_SIZE),
+    )
+    observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, B.y_stage, last_row)
     return result

@@ -205,7 +205,12 @@ class Simulation:
             raise ParameterError(
                 f"record_period_s: {record_period_s:g} s is not a multiple of integration.dt_s = {dt:g} s"
             )
-        self._adaptive = self.params.integrator == "ros2w"
+        self._advance_kernel = {"ros2w": context.advance_adaptive, "ros2w_foh": context.advance_adaptive_foh}.get(
+            self.params.integrator, context.advance_fixed)
+        if self.params.integrator == "ros2w_foh" and min(
+                self.constants.lag_long, self.constants.lag_mid, self.constants.lag_short) < 1:
+            raise ParameterError("integration.integrator: ros2w_foh needs every reflex delay to be at least "
+                                 "one neural tick (integration.dt_s); it reads the next tick's delayed signals")
         self._workspace = make_workspace()
         self._stages = make_stage_buffers(self._ny)
         self._w_buffers = make_w_buffers(self._ny)
@@ -326,8 +331,7 @@ class Simulation:
             else:  # one control tick of the command path (latency, packet loss)
                 self._assist_phi[:6] = clinical_to_phi_torque(self.device_io.command(assist_torque_nm))
         t0 = time.perf_counter()
-        advance = context.advance_adaptive if self._adaptive else context.advance_fixed
-        _, n_rows, cause = advance(self._context, n_steps, rows)
+        _, n_rows, cause = self._advance_kernel(self._context, n_steps, rows)
         self._wall_s += time.perf_counter() - t0
         self._track_events(rows[:n_rows])
         if cause != kernel.FALL_NONE:
