@@ -427,3 +427,18 @@ def test_ros2w_with_an_actuated_ankle_uses_the_finer_integration() -> None:
     assert integration_with_device(rk4, ankle) is rk4
     finer = load_parameters(overrides={"integration.dt_s": 2.5e-5, "integration.tolerance": 1e-5})
     assert integration_with_device(finer, ankle).values == finer.values  # a finer choice is kept
+
+
+def test_the_accuracy_warning_names_settings_not_measured_with_an_actuated_ankle() -> None:
+    from geyer_sim.model.device import integrator_accuracy_warning
+
+    ankle, hip = load_device("ankle_exo"), load_device("hip_exo")
+    assert integrator_accuracy_warning(ankle) is None  # the shipped actuated-ankle settings
+    assert integrator_accuracy_warning(hip) is None
+    loose = load_parameters(overrides={"integration.actuated_ankle_tolerance": 1e-3})
+    assert "looser than measured" in integrator_accuracy_warning(ankle, loose)
+    rk4 = load_parameters(overrides={"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})
+    assert integrator_accuracy_warning(ankle, rk4) is None
+    foh = load_parameters(overrides={"integration.integrator": "ros2w_foh"})
+    assert "has not been measured" in integrator_accuracy_warning(ankle, foh)
+    assert integrator_accuracy_warning(hip, foh) is None

@@ -249,11 +249,15 @@ def integrator_accuracy_warning(device: DeviceSpec | None, params: WalkerParamet
     ``params`` default: the shipped defaults. Measured (``benchmarks/device_accuracy.py``,
     30 s walks against RK4 25 µs): with an actuated ankle and ros2w's plain settings (250 µs
     neural tick, tolerance 1e-3) speed and stride are 5-11 % off; with the shipped
-    ``integration.actuated_ankle_*`` every shipped device meets the contract."""
+    ``integration.actuated_ankle_*`` 5 of the 6 benchmark walks meet it. Any other
+    integrator but rk4 (``ros2w_foh``) has not been measured with an actuated ankle."""
     shipped = load_parameters()
     params = shipped if params is None else params
-    if params.integrator != "ros2w" or not actuates_an_ankle(device):
+    if params.integrator == "rk4" or not actuates_an_ankle(device):
         return None
+    if params.integrator != "ros2w":
+        return (f"warning: with device {device.name!r} (actuated ankles) the accuracy of integrator "
+                f"{params.integrator!r} has not been measured; ros2w (default) or rk4 have been (docs/devices.md)")
     used = integration_with_device(params, device)
     if (used.dt_s <= shipped["integration.actuated_ankle_dt_s"]
             and used["integration.tolerance"] <= shipped["integration.actuated_ankle_tolerance"]):
