@@ -160,38 +160,6 @@ def _w_solve(r, h, B, out_k):
             _solve_pair(r, ID_ANGLE + j, ID_ANGLE_RATE + j, B.dev_ab[1, j, 0], B.dev_ab[1, j, 1], g, out_k)
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
-def ros2w_step(y, z, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
-    """One ROS2 step of size h from y into y_out; returns the RMS error norm (≤ 1 accepted)."""
-    n = y.shape[0]
-    derivatives(y, z, stim, assist_phi, C, W, B.f)
-    copy_matrix(W.M_full, B.Mn)
-    stiff_jacobian(y, z, C, W, B.K, B.D, B.ce_diag)
-    if n > NY:
-        device_blocks(y, C, B.dev_ab)
-    g = ROS2_GAMMA * h
-    for i in range(NQ):
-        for j in range(NQ):
-            B.A[i, j] = B.Mn[i, j] - g * B.D[i, j] - g * g * B.K[i, j]
-    lu_factor(B.A, B.piv)
-    for i in range(n):
-        B.r[i] = h * B.f[i]
-    _w_solve(B.r, h, B, B.k1)
-    for i in range(n):
-        B.y_stage[i] = y[i] + B.k1[i]
-    derivatives(B.y_stage, z, stim, assist_phi, C, W, B.f)
-    for i in range(n):
-        B.r[i] = h * B.f[i] - 2.0 * B.k1[i]
-    _w_solve(B.r, h, B, B.k2)
-    acc = 0.0
-    for i in range(n):
-        y_out[i] = y[i] + 1.5 * B.k1[i] + 0.5 * B.k2[i]
-        scale = atol_scale * B.err_scale[i] + rtol * max(abs(y[i]), abs(y_out[i]))
-        e = 0.5 * (B.k1[i] + B.k2[i]) / scale
-        acc += e * e
-    return math.sqrt(acc / n)
-
-
 # ---- the same W-method with a stimulation that ramps over the step ------------------------
 # ``ros2w_step`` holds one stimulation over both stages. For ``ros2w_foh`` the stimulation is
 # a first-order hold between neural ticks, u(t) linear in t, so the system is non-autonomous.
@@ -199,10 +167,11 @@ def ros2w_step(y, z, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
 # W-method (its order holds for any W: Hairer & Wanner, Solving ODEs II, §IV.7; Verwer et al.
 # 1999 §2): the stages are then F(t_n, y_n) and F(t_n + h, y_n + k1) (ROS2's α₂₁ = 1), i.e.
 # stage 1 with u(t_n) and stage 2 with u(t_n + h); the weights and the error estimate stay.
-# A separate function (not a flag of ros2w_step), so the default's arithmetic is untouched.
+# ``ros2w_step`` is this with u(t_n) at both stages: the same operations, bit for bit.
 @numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
 def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
-    """``ros2w_step`` with stimulation ``stim_start`` at t_n and ``stim_end`` at t_n + h."""
+    """One ROS2 step of size h from y into y_out with stimulation ``stim_start`` at t_n and
+    ``stim_end`` at t_n + h; returns the RMS error norm (≤ 1 accepted)."""
     n = y.shape[0]
     derivatives(y, z, stim_start, assist_phi, C, W, B.f)
     copy_matrix(W.M_full, B.Mn)
@@ -230,3 +199,12 @@ def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, r
         e = 0.5 * (B.k1[i] + B.k2[i]) / scale
         acc += e * e
     return math.sqrt(acc / n)
+
+
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
+def ros2w_step(y, z, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
+    """One ROS2 step of size h from y into y_out with ``stim`` held; returns the RMS error
+    norm (≤ 1 accepted)."""
+    return ros2w_step_ramp(y, z, stim, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale)
+
+
