@@ -32,6 +32,7 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import stop_process
+from geyer_sim.analysis.parameter_changes import read_parameter_changes
 from geyer_sim.recording import read_messages, recover
 from geyer_sim.recording.bag_reader import ReadReport
 from mcap.reader import make_reader
@@ -98,6 +99,14 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
 
     mine, theirs = _by_topic(walker_bag), _by_topic(node_bag)
     assert {t: len(v) for t, v in mine.items()} == recorded
+    # /parameter_events: a node publishes its declarations when it starts, and a bag holds
+    # them only if its writer had discovered that node by then (the recorder, started first,
+    # sometimes hears the controller's; the walker, started last, never does). No parameter
+    # is changed here, so neither bag may hold a change.
+    for bag in (walker_bag, node_bag):
+        assert read_parameter_changes(bag, nodes=None) == [], bag
+    mine.pop("/parameter_events", None)
+    theirs.pop("/parameter_events", None)
     assert set(mine) == set(theirs) == {*KHZ_TOPICS, "/walker/status", "/walker/markers",
                                         "/walker/assist_torque"}
     for topic in KHZ_TOPICS:  # the walker's bag: every tick 0 .. 3 s
