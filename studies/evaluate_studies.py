@@ -1,7 +1,7 @@
 """After the optimisation runs: validate, compare and plot the three studies.
 
     .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.35 --variant speed_1.35
-    .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.6_stage4 --variant - --list 3
+    .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.6_stage4 --list 3
     .venv/bin/python studies/evaluate_studies.py cot-speed
     .venv/bin/python studies/evaluate_studies.py hilo-check studies/results/ankle_profile
     .venv/bin/python studies/evaluate_studies.py adaptation studies/results/ankle_profile studies/results/adaptation
@@ -59,6 +59,8 @@ def walk_summary(result: Any) -> dict[str, Any]:
 
 # ---- (a) speed variants ----------------------------------------------------------------
 def cmd_speed_variant(args: argparse.Namespace) -> None:
+    if not args.list and not args.variant:
+        raise SystemExit("speed-variant: --variant NAME is required unless --list N is given")
     run = run_from_folder(args.run)
     spec = run.spec
     speed_term = next(t for t in spec.objective.terms if t.kind == "speed")
@@ -301,7 +303,7 @@ def main() -> None:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("speed-variant")
     p.add_argument("run")
-    p.add_argument("--variant", required=True)
+    p.add_argument("--variant", help="name of the variant file to write (not with --list)")
     p.add_argument("--max-candidates", type=int, default=40)
     p.add_argument("--list", type=int, default=0, metavar="N",
                    help="walk the N best candidates and print them; write no variant")
