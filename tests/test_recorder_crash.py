@@ -14,13 +14,15 @@ for the recorder before its first tick, so the bag starts at t = 0):
   own ``recorder-stats``, again without gaps.
 
 The killed recorder stays matched to the walker's writers until its DDS lease ends (3 s,
-``geyer_sim/fastdds_profile.xml``); the walker must keep real time meanwhile, so it runs on
-longer than that and its real-time factor over the whole run is checked.
+``geyer_sim/fastdds_profile.xml``); until then every write to it costs the walker time (it
+fell to 0.8x for 20 s with Fast DDS's default lease). So the walker runs on well past the
+lease, and what is checked is what a user sees: once the lease is over the walker is back
+at real time (from its ``/walker/status`` stamps, received by a status-only probe in the
+test process), and over the whole run it never fell far behind.
 
-The walker's simulation time at the kill is taken from the walker itself: it runs on,
-is stopped with SIGINT, and its ``walker-stats`` line gives ``sim_time_s`` at that moment;
-at real-time factor 1 the sim time at the kill is that minus the wall time between the
-kill and the SIGINT (the pacing error is well below 0.1 s, see ``lateness_p99_us``).
+The walker's simulation time at the kill is bounded from the status messages (10 Hz) the
+probe received: at most one status period after the last one received before the kill
+(up to the message's latency, < 1 ms). That bound overstates the loss, never understates it.
 """
 
 from __future__ import annotations
@@ -46,16 +48,31 @@ from walker_helpers import (
 pytestmark = pytest.mark.ros
 
 RUN_S = 4.0  # wall time of walking before the recorder is killed or stopped
-AFTER_KILL_S = 8.0  # the walker runs on this long after the kill (well past the 3 s DDS lease)
-MIN_RTF_WITH_DEAD_READER = 0.95  # 0.89 here with Fast DDS's own 20 s lease
+AFTER_KILL_S = 8.0  # the walker runs on this long after the kill (well past the DDS lease)
+LEASE_MARGIN_S = 1.0  # after the lease: Fast DDS's liveliness check runs at its own period
+MIN_RTF_AFTER_LEASE = 0.97  # status stamps per wall second once the dead reader is dropped
+MIN_RTF_OVERALL = 0.85  # whole run, lease included: 0.94-1.0 measured; 0.89 with a 20 s lease
 MAX_LOSS_S = 1.0
+STATUS_PERIOD_S = 0.1  # the walker's status_rate (its default, 10 Hz)
+
+
+def _lease_s() -> float:
+    """The participant lease of ``geyer_sim/fastdds_profile.xml`` (s)."""
+    import xml.etree.ElementTree as ET
+
+    import geyer_sim
+
+    root = ET.parse(Path(geyer_sim.__file__).parent / "fastdds_profile.xml").getroot()
+    lease = root.find(".//{*}leaseDuration")
+    return float(lease.findtext("{*}sec")) + float(lease.findtext("{*}nanosec")) * 1e-9
 
 
 def _start(ros_procs, bag: Path):
     """Recorder, then a real-time walker that waits for it; returns both at the first tick."""
     rec = ros_procs.spawn(RECORDER + ["-p", f"bag:={bag}"])
     ros_procs.wait_for_line(rec, "recording to", timeout_s=60)
-    walker = ros_procs.spawn(walker_args(real_time_factor=1.0, wait_for_subscribers=1))
+    walker = ros_procs.spawn(walker_args(real_time_factor=1.0, wait_for_subscribers=1,
+                                             status_rate=1.0 / STATUS_PERIOD_S))
     # the recorder logs each topic it subscribes to; the walker sees it, settles 0.5 s, ticks
     ros_procs.wait_for_line(rec, "recording /walker/muscles", timeout_s=60)
     ros_procs.wait_for_line(walker, "walking from t = 0", timeout_s=60)
@@ -63,19 +80,33 @@ def _start(ros_procs, bag: Path):
 
 
 def test_sigkill_loses_at_most_the_last_second(ros_procs, tmp_path: Path) -> None:
+    from walker_helpers import Probe
+
     bag = tmp_path / "killed"
-    rec, walker = _start(ros_procs, bag)
-    time.sleep(RUN_S)
-    rec.send_signal(signal.SIGKILL)
-    t_kill = time.monotonic()
-    assert rec.wait(timeout=10) == -signal.SIGKILL
-    time.sleep(AFTER_KILL_S)
-    t_stop = time.monotonic()
-    assert stop_process(walker) == 0, ros_procs.output(walker)
+    probe = Probe(topics=("status",))  # 10 Hz: costs the walker nothing
+    try:
+        rec, walker = _start(ros_procs, bag)
+        time.sleep(RUN_S)
+        rec.send_signal(signal.SIGKILL)
+        t_kill = time.monotonic()
+        assert rec.wait(timeout=10) == -signal.SIGKILL
+        time.sleep(AFTER_KILL_S)
+        t_stop = time.monotonic()
+        assert stop_process(walker) == 0, ros_procs.output(walker)
+        with probe.lock:
+            status = [(t, m.sim_time) for t, m in zip(probe.received_s["status"], probe.msgs["status"])]
+    finally:
+        probe.close()
     stats = stats_line(ros_procs.output(walker), "walker-stats")
-    # a killed reader stays matched until its lease ends; the walker must keep real time
-    assert stats["real_time_factor"] >= MIN_RTF_WITH_DEAD_READER, stats
-    sim_at_kill_s = stats["sim_time_s"] - (t_stop - t_kill) * 1.0  # real-time factor 1
+    # a killed reader stays matched until its lease ends, then the walker is back at real time
+    after = [(t, sim) for t, sim in status if t_kill + _lease_s() + LEASE_MARGIN_S <= t <= t_stop]
+    assert len(after) >= 10, f"{len(after)} status messages after the lease"
+    rtf_after = (after[-1][1] - after[0][1]) / (after[-1][0] - after[0][0])
+    print(f"walker real-time factor: {rtf_after:.3f} after the lease, {stats['real_time_factor']} overall")
+    assert rtf_after >= MIN_RTF_AFTER_LEASE, (rtf_after, stats)
+    assert stats["real_time_factor"] >= MIN_RTF_OVERALL, stats
+    # the next status after the last one received before the kill was not yet sent
+    sim_at_kill_s = max(sim for t, sim in status if t <= t_kill) + STATUS_PERIOD_S
     assert sim_at_kill_s > RUN_S - 1.0, stats  # it really walked in real time
     assert not (bag / "metadata.yaml").exists()
 

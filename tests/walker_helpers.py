@@ -68,7 +68,10 @@ class Probe:
     """One rclpy node in the test process: records walker topics, publishes assistance,
     calls services. Spins in a background thread (spin_once loop)."""
 
-    def __init__(self, ns: str = "/walker") -> None:
+    def __init__(self, ns: str = "/walker", topics: tuple[str, ...] | None = None) -> None:
+        """``topics``: what to record (keys of ``self.msgs``: walker topics without the
+        namespace, and ``clock``); all by default. A test that must not load the machine
+        (real-time walks) records only what it reads."""
         import rclpy
         from geometry_msgs.msg import WrenchStamped
         from geyer_sim.nodes.common import CLOCK_QOS, STATE_QOS, make_executor
@@ -85,16 +88,23 @@ class Probe:
         self.ns = ns
         self.node = rclpy.create_node(f"probe_{id(self)}")
         self.msgs: dict[str, list] = defaultdict(list)
+        self.received_s: dict[str, list[float]] = defaultdict(list)  # time.monotonic() at receipt
         self.lock = threading.Lock()
-        topics = {
+        all_topics = {
             "joint_states": JointState, "grf/left": WrenchStamped, "grf/right": WrenchStamped,
             "gait_phase": GaitPhase, "muscles": MuscleStates, "status": WalkerStatus,
             "markers": MarkerArray,
         }
         deep = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-        for name, cls in topics.items():
-            self.node.create_subscription(cls, f"{ns}/{name}", self._saver(name), deep)
-        self.node.create_subscription(Clock, "/clock", self._saver("clock"), CLOCK_QOS)
+        wanted = list(all_topics) + ["clock"] if topics is None else list(topics)
+        unknown = set(wanted) - set(all_topics) - {"clock"}
+        if unknown:
+            raise ValueError(f"Probe topics: unknown {sorted(unknown)}; allowed {sorted(all_topics)} and clock")
+        for name in wanted:
+            if name == "clock":
+                self.node.create_subscription(Clock, "/clock", self._saver("clock"), CLOCK_QOS)
+            else:
+                self.node.create_subscription(all_topics[name], f"{ns}/{name}", self._saver(name), deep)
         self.assist = self.node.create_publisher(AssistTorque, f"{ns}/assist_torque", STATE_QOS)
         self.AssistTorque = AssistTorque
         from std_srvs.srv import Trigger
@@ -114,6 +124,7 @@ class Probe:
         def save(msg) -> None:
             with self.lock:
                 self.msgs[name].append(msg)
+                self.received_s[name].append(time.monotonic())
             for hook in self.hooks:
                 hook(name, msg)
         return save
@@ -125,6 +136,7 @@ class Probe:
     def clear(self) -> None:
         with self.lock:
             self.msgs.clear()
+            self.received_s.clear()
 
     def get(self, name: str) -> list:
         with self.lock:
