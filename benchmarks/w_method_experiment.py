@@ -1,0 +1,359 @@
+"""Would a better W or a higher order make the default integrator 3× faster? (issue 10, item 2)
+
+`jacobian_diagnostic.py` showed that the model's approximate W holds the default's step at
+≈ 0.25 ms: with an exact Jacobian of the mechanics a 1 ms step passes the error test at 88 %
+of gait states instead of 0 %. This experiment walks with such a W to see whether the
+longer steps keep the accuracy contract (speed and stride within 2 % of RK4 25 µs, stance
+within 0.01, first five events within 5 ms, over 30 s):
+
+* W = the finite-difference Jacobian of the mechanics, ∂(q̇, q̈)/∂(q, q̇) at fixed CE lengths
+  (22 evaluations of ``derivatives``), plus the CE diagonal of every step. It is reused
+  over steps, as a W-method allows (Hairer & Wanner, Solving ODEs II, §IV.7: the order holds
+  for any W), and refreshed after ``--jacobian-age`` accepted steps or when a contact mode
+  changed since it was computed.
+* Two W-methods in the transformed form of Hairer & Wanner II eq. (IV.7.4'):
+  (I − γhW)·u_i = γh·F(t + c_i·h, y + Σ a_ij·u_j) + γ·Σ c_ij·u_j, y₁ = y + Σ m_j·u_j:
+  ``ros2`` (Verwer et al. 1999, eq. 2.3, the default's method: order 2, embedded 1) and
+  ``ros34pw2`` (Rang & Angermann 2005, BIT 45:761, 4 stages: order 3, embedded 2).
+* Everything else as ``ros2w_foh`` (``kernel._ticks_adaptive_foh_loop``): the stimulation
+  a first-order hold between 1 ms neural ticks, contact switches located within
+  ``integration.event_step_s``, the same error norm and step-size control (exponent
+  1/(embedded order + 1)).
+
+    nice -n 12 .venv/bin/python benchmarks/w_method_experiment.py [--duration 30]
+        [--runs ros2:1e-3 ros34pw2:1e-5 ...] [--tick 1e-3] [--jacobian-age 20]
+
+Prints one row per run: CPU real-time factor, accepted/rejected steps and Jacobian refreshes
+per simulated second, and the contract's figures against the reference; the core's
+``ros2w_foh`` at the same tick and tolerance 1e-3 is the first row. Results and what they
+mean: docs/model_notes.md, "Core speed". An experiment, not a test; nothing here is used by
+the model.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numba
+import numpy as np
+from bench_walk import REFERENCE, first_events_s
+from geyer_sim.analysis.gait import summarise
+from geyer_sim.model.body import copy_vector
+from geyer_sim.model.dynamics import derivatives, muscle_state
+from geyer_sim.model.integrator import ROS2_GAMMA, lu_factor, lu_solve
+from geyer_sim.model.kernel import (
+    FALL_NON_FINITE,
+    FALL_NONE,
+    FOH_SCRATCH_START,
+    LOOP_SCRATCH_SIZE,
+    _loop_scratch,
+    accumulate_metabolic_energy,
+    fall_cause,
+    modes_differ,
+    neural_tick,
+    observe,
+    stimulation_of_next_tick,
+    update_contacts,
+)
+from geyer_sim.model.muscles import muscle_force_and_velocity
+from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.simulation import Simulation
+from geyer_sim.model.state import (
+    IACT,
+    ILCE,
+    IQD,
+    N_SIG_PER_LEG,
+    N_SIGNALS,
+    NQ,
+    SIG_STANCE,
+    Z_STIM,
+)
+
+DEFAULT_RUNS = ("ros2:1e-3", "ros2:3e-4", "ros2:1e-5", "ros34pw2:1e-3", "ros34pw2:1e-4", "ros34pw2:3e-5",
+                "ros34pw2:1e-5")
+
+
+def transformed_tableau(gamma: np.ndarray, alpha: np.ndarray, b: np.ndarray, b_hat: np.ndarray):
+    """(γ, a, c, m, e, stage times) of H&W II (IV.7.4') from a W-method's Γ, α, b, b̂."""
+    gamma_inv = np.linalg.inv(gamma)
+    g = gamma[0, 0]
+    return (g, alpha @ gamma_inv, np.diag(1.0 / np.diag(gamma)) - gamma_inv, b @ gamma_inv,
+            (b - b_hat) @ gamma_inv, alpha.sum(axis=1))
+
+
+def ros2_tableau():
+    """Verwer et al. (1999) eq. (2.3) with u = γ·k: a₂₁ = 1/γ, c₂₁ = −2/γ, m = (3/2, 1/2)/γ."""
+    g = ROS2_GAMMA
+    a = np.array([[0.0, 0.0], [1.0 / g, 0.0]])
+    c = np.array([[0.0, 0.0], [-2.0 / g, 0.0]])
+    return g, a, c, np.array([1.5, 0.5]) / g, np.array([0.5, 0.5]) / g, np.array([0.0, 1.0])
+
+
+def ros34pw2_tableau():
+    """Rang & Angermann (2005), ROS34PW2: Γ, α, b and the embedded b̂ of their Table."""
+    g = 4.3586652150845900e-1
+    gamma = np.diag([g] * 4)
+    gamma[1, 0] = -8.7173304301691801e-1
+    gamma[2, :2] = (-9.0338057013044082e-1, 5.4180672388095326e-2)
+    gamma[3, :3] = (2.4212380706095346e-1, -1.2232505839045147, 5.4526025533510214e-1)
+    alpha = np.zeros((4, 4))
+    alpha[1, 0] = 8.7173304301691801e-1
+    alpha[2, :2] = (8.4457060015369423e-1, -1.1299064236484185e-1)
+    alpha[3, 2] = 1.0
+    b = np.array([2.4212380706095346e-1, -1.2232505839045147, 1.5452602553351020, 4.3586652150845900e-1])
+    b_hat = np.array([3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793326075422950e-1])
+    return transformed_tableau(gamma, alpha, b, b_hat)
+
+
+#: method → (tableau, order of the embedded solution)
+METHODS = {"ros2": (ros2_tableau(), 1), "ros34pw2": (ros34pw2_tableau(), 2)}
+
+
+def local_error_order(tableau) -> float:
+    """Slope of log|R(z) − eᶻ| on y' = λy: order + 1 (a check of the coefficients)."""
+    g, a, c, m, _, _ = tableau
+
+    def r(z):
+        u = np.zeros(len(m))
+        for i in range(len(m)):
+            u[i] = g * (z * (1.0 + a[i, :i] @ u[:i]) + c[i, :i] @ u[:i]) / (1.0 - g * z)
+        return 1.0 + m @ u
+
+    e1, e2 = abs(r(0.01) - math.exp(0.01)), abs(r(0.02) - math.exp(0.02))
+    return math.log2(e2 / e1)
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def fd_mechanics_jacobian(y, z, stim, assist_phi, C, W, B, y_shift, f_shift, f0):
+    """B.K = ∂q̈/∂q and B.D = ∂q̈/∂q̇ by forward differences at fixed CE lengths."""
+    n = y.shape[0]
+    derivatives(y, z, stim, assist_phi, C, W, f0)
+    for j in range(2 * NQ):
+        for i in range(n):
+            y_shift[i] = y[i]
+        d = 1e-7 * max(1.0, abs(y[j]))
+        y_shift[j] += d
+        derivatives(y_shift, z, stim, assist_phi, C, W, f_shift)
+        for i in range(NQ):
+            v = (f_shift[IQD + i] - f0[IQD + i]) / d
+            if j < NQ:
+                B.K[i, j] = v
+            else:
+                B.D[i, j - NQ] = v
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def _w_solve(r, g, B, out):
+    """(I − g·W)·out = r with W's mechanics block [[0, I], [K, D]] (one NQ×NQ solve, B.A
+    factored) and the CE diagonal; activations and load filters are left explicit."""
+    for i in range(NQ):
+        B.A_rhs[i] = r[IQD + i]
+        for j in range(NQ):
+            B.A_rhs[i] += g * B.K[i, j] * r[j]
+    lu_solve(B.A, B.piv, B.A_rhs, B.kv)
+    for i in range(NQ):
+        out[IQD + i] = B.kv[i]
+        out[i] = r[i] + g * B.kv[i]
+    for i in range(14):
+        out[ILCE + i] = r[ILCE + i] / (1.0 - g * B.ce_diag[i])
+    for i in range(IACT, r.shape[0]):
+        out[i] = r[i]
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, tol, U, y_stage, stim, tab_g,
+            tab_a, tab_c, tab_m, tab_e, tab_t):
+    """One step of the transformed W-method; returns the RMS error norm (≤ 1 accepted)."""
+    n = y.shape[0]
+    g = tab_g * h
+    for i in range(NQ):
+        for j in range(NQ):
+            B.A[i, j] = (1.0 if i == j else 0.0) - g * B.D[i, j] - g * g * B.K[i, j]
+    lu_factor(B.A, B.piv)
+    for s in range(tab_m.shape[0]):
+        for i in range(n):
+            acc = y[i]
+            for j in range(s):
+                acc += tab_a[s, j] * U[j, i]
+            y_stage[i] = acc
+        th = min((t0 + tab_t[s] * h) / T, 1.0)  # first-order hold of the stimulation
+        for i in range(14):
+            stim[i] = stim_tick[i] + th * (stim_next[i] - stim_tick[i])
+        derivatives(y_stage, z, stim, assist_phi, C, W, B.f)
+        if s == 0:  # the CE diagonal at y (W holds derivatives(y))
+            for i in range(14):
+                m = i % 7
+                d = 1e-7 * C.l_opt[m]
+                _, v1 = muscle_force_and_velocity(y[ILCE + i] + d, W.l_mtu[i], y[IACT + i], m, C)
+                B.ce_diag[i] = (v1 - W.v_ce[i]) / d
+        for i in range(n):
+            acc = g * B.f[i]
+            for j in range(s):
+                acc += tab_g * tab_c[s, j] * U[j, i]
+            B.r[i] = acc
+        _w_solve(B.r, g, B, U[s])
+    acc = 0.0
+    for i in range(n):
+        yo = y[i]
+        e = 0.0
+        for j in range(tab_m.shape[0]):
+            yo += tab_m[j] * U[j, i]
+            e += tab_e[j] * U[j, i]
+        y_out[i] = yo
+        e /= tol * B.err_scale[i] + tol * max(abs(y[i]), abs(yo))
+        acc += e * e
+    return math.sqrt(acc / n)
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j, record_every, rows,
+          stance_delayed_out, tol, event_step_s, stats, power, work, extra, jac, U, tab_g, tab_a, tab_c, tab_m,
+          tab_e, tab_t, err_exponent):
+    """``kernel._ticks_adaptive_foh_loop`` with ``_w_step``; jac = [age, max age, refreshes, valid]."""
+    sig, fce, fl, lnorm, y_try, z_try = _loop_scratch(work, y.shape[0], z.shape[0])
+    nz, ny = z.shape[0], y.shape[0]
+    o = FOH_SCRATCH_START
+    z_next, delayed_next = work[o : o + nz], work[o + nz : o + nz + N_SIGNALS]
+    o += nz + N_SIGNALS
+    stim_tick, stim_next, stim = work[o : o + 14], work[o + 14 : o + 28], work[o + 28 : o + 42]
+    z_jac, y_shift = extra[0:nz], extra[nz : nz + ny]
+    f_shift, f0, y_stage = extra[nz + ny : nz + 2 * ny], extra[nz + 2 * ny : nz + 3 * ny], extra[nz + 3 * ny : nz + 4 * ny]
+    n_rows = 0
+    T = C.dt
+    for n in range(n_ticks):
+        tick = counters[0]
+        muscle_state(y, C, W)
+        cause = fall_cause(y, C, W)
+        if cause != FALL_NONE:
+            return n, n_rows, cause
+        neural_tick(y, z, buf, delayed, tick, C, W, sig)
+        if tick % C.met_every == 0 and not accumulate_metabolic_energy(
+            y, z, C, W, met, T * C.met_every, power, energy_j, fce, fl, lnorm
+        ):
+            return n, n_rows, FALL_NON_FINITE
+        stimulation_of_next_tick(buf, tick, C, z, z_next, delayed_next, stim_next)
+        for i in range(14):
+            stim_tick[i] = z[Z_STIM + i]
+        t = 0.0
+        h_prop = h_state[0]
+        while T - t > 1e-12:
+            h = min(h_prop, T - t)
+            if jac[3] == 0.0 or jac[0] >= jac[1] or modes_differ(z_jac, z):
+                fd_mechanics_jacobian(y, z, stim_tick, assist_phi, C, W, B, y_shift, f_shift, f0)
+                copy_vector(z, z_jac)
+                jac[0] = 0.0
+                jac[2] += 1.0
+                jac[3] = 1.0
+            err = _w_step(y, z, stim_tick, stim_next, t, T, assist_phi, h, C, W, B, y_try, tol, U, y_stage, stim,
+                          tab_g, tab_a, tab_c, tab_m, tab_e, tab_t)
+            if not (err <= 1.0) and h > 1e-8:
+                stats[1] += 1
+                h_prop = h * (max(0.2, 0.9 * err ** -err_exponent) if not math.isnan(err) else 0.2)
+                continue
+            copy_vector(z, z_try)
+            update_contacts(y_try, z_try, C, W)
+            if h > event_step_s and modes_differ(z, z_try):
+                stats[2] += 1
+                h_prop = max(0.25 * h, 0.999 * event_step_s)
+                continue
+            stats[0] += 1
+            jac[0] += 1.0
+            copy_vector(y_try, y)
+            copy_vector(z_try, z)
+            t += h
+            grow = 4.0 if err < 1e-6 else min(4.0, max(0.2, 0.9 * err ** -err_exponent))
+            if h >= h_prop * 0.999 or grow < 1.0:
+                h_prop = h * grow
+        h_state[0] = min(h_prop, T)
+        counters[0] = tick + 1
+        for i in range(14):
+            z[Z_STIM + i] = stim_next[i]
+        stance_delayed_out[0] = delayed[SIG_STANCE]
+        stance_delayed_out[1] = delayed[N_SIG_PER_LEG + SIG_STANCE]
+        if (tick + 1) % record_every == 0 and n_rows < rows.shape[0]:
+            observe(y, z, assist_phi, (tick + 1) * T, power, stance_delayed_out, C, W, y_stage, rows[n_rows])
+            n_rows += 1
+    return n_ticks, n_rows, FALL_NONE
+
+
+@numba.njit(error_model="numpy")
+def _advance(ctx, n_ticks, rows, extra, jac, U, tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent):
+    """The experiment's loop on a ``SimulationContext``, then the row of the final state."""
+    result = _loop(ctx.y, ctx.z, ctx.buf, ctx.delayed, ctx.counters, ctx.h_state, ctx.C, ctx.W, ctx.B,
+                   ctx.assist_phi, n_ticks, ctx.met, ctx.energy_j, ctx.record_every, rows, ctx.stance_delayed,
+                   ctx.tolerance, ctx.event_step_s, ctx.stats, ctx.power, np.empty(LOOP_SCRATCH_SIZE), extra, jac,
+                   U[:, : ctx.y.shape[0]], tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent)
+    observe(ctx.y, ctx.z, ctx.assist_phi, ctx.counters[0] * ctx.C.dt, ctx.power, ctx.stance_delayed, ctx.C, ctx.W,
+            ctx.B.y_stage, ctx.last_row)
+    return result
+
+
+def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian_age: int):
+    """A ``Simulation`` (ros2w_foh settings) whose loop is the experiment's; returns (sim, jac)."""
+    sim = Simulation(load_parameters(overrides={
+        "integration.integrator": "ros2w_foh", "integration.dt_s": tick_s, "integration.tolerance": tolerance}))
+    (g, a, c, m, e, t), embedded_order = METHODS[method]
+    extra, jac, U = np.zeros(400), np.array([0.0, float(jacobian_age), 0.0, 0.0]), np.zeros((len(m), 100))
+
+    def advance(ctx, n_ticks, rows):
+        return _advance(ctx, n_ticks, rows, extra, jac, U, g, a, c, m, e, t, 1.0 / (embedded_order + 1))
+
+    sim._advance_kernel = advance  # the rest of Simulation (rows, events, summary) as for ros2w_foh
+    return sim, jac
+
+
+def timed_walk(sim: Simulation, duration_s: float, jac: np.ndarray | None = None):
+    sim.run(0.01)  # compile outside the timing
+    sim.reset()
+    if jac is not None:
+        jac[0], jac[2], jac[3] = 0.0, 0.0, 0.0
+    steps0 = sim.step_stats.copy()
+    cpu0 = time.process_time()
+    result = sim.run(duration_s)
+    cpu = time.process_time() - cpu0
+    return result, cpu, sim.step_stats - steps0, 0.0 if jac is None else jac[2]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=30.0)
+    parser.add_argument("--runs", nargs="+", default=list(DEFAULT_RUNS), help="METHOD:TOLERANCE ...")
+    parser.add_argument("--tick", type=float, default=1e-3, help="neural tick (s)")
+    parser.add_argument("--jacobian-age", type=int, default=20, help="accepted steps between refreshes")
+    args = parser.parse_args()
+    for name, (tableau, embedded) in METHODS.items():
+        print(f"{name}: local error order on y' = λy {local_error_order(tableau):.2f} (expected "
+              f"{ {'ros2': 3, 'ros34pw2': 4}[name]})")
+    ref, _, _, _ = timed_walk(Simulation(load_parameters(overrides=REFERENCE)), args.duration)
+    s_ref, ev_ref = summarise(ref), np.array(first_events_s(ref))
+    print(f"| run | x real time (CPU) | accepted steps/s (rejected: error, event) | W refreshes/s | speed % | "
+          f"stride % | stance | events ms | contract |  ({args.duration:g} s walks, tick {args.tick * 1e3:g} ms)")
+    print("|---|---|---|---|---|---|---|---|---|")
+    core = Simulation(load_parameters(overrides={"integration.integrator": "ros2w_foh", "integration.dt_s": args.tick}))
+    walks = [("core ros2w_foh, model W:1e-3", core, None)]
+    for run in args.runs:
+        method, tol = run.split(":")
+        if method not in METHODS:
+            parser.error(f"--runs: method {method!r} is not one of {sorted(METHODS)}")
+        walks.append((f"{method}, FD W:{tol}", *experiment_simulation(method, float(tol), args.tick, args.jacobian_age)))
+    d = args.duration
+    for name, sim, jac in walks:
+        result, cpu, steps, refreshes = timed_walk(sim, d, jac)
+        s = summarise(result)
+        head = f"| {name.replace(':', ', tol ')} | {d / cpu:.1f} | {steps[0] / d:.0f} ({steps[1] / d:.0f}, {steps[2] / d:.0f}) | {refreshes / d:.0f}"
+        if s["fell"]:
+            print(f"{head} | fell at {result.fall_time_s:.2f} s | | | | no |", flush=True)
+            continue
+        d_speed = (s["mean_speed_mps"] / s_ref["mean_speed_mps"] - 1) * 100
+        d_stride = (s["stride_time_s"] / s_ref["stride_time_s"] - 1) * 100
+        d_stance = max(abs(s["stance_fraction"][k] - s_ref["stance_fraction"][k]) for k in ("left", "right"))
+        d_ev = np.abs(np.array(first_events_s(result)) - ev_ref).max() * 1e3
+        ok = abs(d_speed) <= 2 and abs(d_stride) <= 2 and d_stance <= 0.01 and d_ev <= 5
+        print(f"{head} | {d_speed:+.2f} | {d_stride:+.2f} | {d_stance:.4f} | {d_ev:.1f} | {'yes' if ok else 'no'} |",
+              flush=True)
+
+
+if __name__ == "__main__":
+    main()
