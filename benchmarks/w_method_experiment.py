@@ -164,8 +164,8 @@ def _w_solve(r, g, B, out):
 
 @numba.njit(error_model="numpy", _nrt=False)
 def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, tol, U, y_stage, stim, tab_g,
-            tab_a, tab_c, tab_m, tab_e, tab_t):
-    """One step of the transformed W-method; returns the RMS error norm (≤ 1 accepted)."""
+            tab_a, tab_c, tab_m, tab_e, tab_t, max_norm):
+    """One step of the transformed W-method; returns the RMS (or max) error norm (≤ 1 accepted)."""
     n = y.shape[0]
     g = tab_g * h
     for i in range(NQ):
@@ -203,14 +203,17 @@ def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, to
             e += tab_e[j] * U[j, i]
         y_out[i] = yo
         e /= tol * B.err_scale[i] + tol * max(abs(y[i]), abs(yo))
-        acc += e * e
-    return math.sqrt(acc / n)
+        if max_norm:
+            acc = max(acc, abs(e))
+        else:
+            acc += e * e
+    return acc if max_norm else math.sqrt(acc / n)
 
 
 @numba.njit(error_model="numpy", _nrt=False)
 def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j, record_every, rows,
           stance_delayed_out, tol, event_step_s, stats, power, work, extra, jac, U, tab_g, tab_a, tab_c, tab_m,
-          tab_e, tab_t, err_exponent):
+          tab_e, tab_t, err_exponent, max_norm):
     """``kernel._ticks_adaptive_foh_loop`` with ``_w_step``; jac = [age, max age, refreshes, valid]."""
     sig, fce, fl, lnorm, y_try, z_try = _loop_scratch(work, y.shape[0], z.shape[0])
     nz, ny = z.shape[0], y.shape[0]
@@ -247,7 +250,7 @@ def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, m
                 jac[2] += 1.0
                 jac[3] = 1.0
             err = _w_step(y, z, stim_tick, stim_next, t, T, assist_phi, h, C, W, B, y_try, tol, U, y_stage, stim,
-                          tab_g, tab_a, tab_c, tab_m, tab_e, tab_t)
+                          tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, max_norm)
             if not (err <= 1.0) and h > 1e-8:
                 stats[1] += 1
                 h_prop = h * (max(0.2, 0.9 * err ** -err_exponent) if not math.isnan(err) else 0.2)
@@ -279,18 +282,18 @@ def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, m
 
 
 @numba.njit(error_model="numpy")
-def _advance(ctx, n_ticks, rows, extra, jac, U, tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent):
+def _advance(ctx, n_ticks, rows, extra, jac, U, tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, max_norm):
     """The experiment's loop on a ``SimulationContext``, then the row of the final state."""
     result = _loop(ctx.y, ctx.z, ctx.buf, ctx.delayed, ctx.counters, ctx.h_state, ctx.C, ctx.W, ctx.B,
                    ctx.assist_phi, n_ticks, ctx.met, ctx.energy_j, ctx.record_every, rows, ctx.stance_delayed,
                    ctx.tolerance, ctx.event_step_s, ctx.stats, ctx.power, np.empty(LOOP_SCRATCH_SIZE), extra, jac,
-                   U[:, : ctx.y.shape[0]], tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent)
+                   U[:, : ctx.y.shape[0]], tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, max_norm)
     observe(ctx.y, ctx.z, ctx.assist_phi, ctx.counters[0] * ctx.C.dt, ctx.power, ctx.stance_delayed, ctx.C, ctx.W,
             ctx.B.y_stage, ctx.last_row)
     return result
 
 
-def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian_age: int):
+def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian_age: int, max_norm: bool = False):
     """A ``Simulation`` (ros2w_foh settings) whose loop is the experiment's; returns (sim, jac)."""
     sim = Simulation(load_parameters(overrides={
         "integration.integrator": "ros2w_foh", "integration.dt_s": tick_s, "integration.tolerance": tolerance}))
@@ -298,7 +301,7 @@ def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian
     extra, jac, U = np.zeros(400), np.array([0.0, float(jacobian_age), 0.0, 0.0]), np.zeros((len(m), 100))
 
     def advance(ctx, n_ticks, rows):
-        return _advance(ctx, n_ticks, rows, extra, jac, U, g, a, c, m, e, t, 1.0 / (embedded_order + 1))
+        return _advance(ctx, n_ticks, rows, extra, jac, U, g, a, c, m, e, t, 1.0 / (embedded_order + 1), max_norm)
 
     sim._advance_kernel = advance  # the rest of Simulation (rows, events, summary) as for ros2w_foh
     return sim, jac
@@ -322,6 +325,8 @@ def main() -> None:
     parser.add_argument("--runs", nargs="+", default=list(DEFAULT_RUNS), help="METHOD:TOLERANCE ...")
     parser.add_argument("--tick", type=float, default=1e-3, help="neural tick (s)")
     parser.add_argument("--jacobian-age", type=int, default=20, help="accepted steps between refreshes")
+    parser.add_argument("--max-norm", action="store_true",
+                        help="error test on the largest scaled component instead of the RMS over all")
     args = parser.parse_args()
     for name, (tableau, embedded) in METHODS.items():
         print(f"{name}: local error order on y' = λy {local_error_order(tableau):.2f} (expected "
@@ -337,7 +342,8 @@ def main() -> None:
         method, tol = run.split(":")
         if method not in METHODS:
             parser.error(f"--runs: method {method!r} is not one of {sorted(METHODS)}")
-        walks.append((f"{method}, FD W:{tol}", *experiment_simulation(method, float(tol), args.tick, args.jacobian_age)))
+        walks.append((f"{method}, FD W:{tol}", *experiment_simulation(method, float(tol), args.tick, args.jacobian_age,
+                                                                      args.max_norm)))
     d = args.duration
     for name, sim, jac in walks:
         result, cpu, steps, refreshes = timed_walk(sim, d, jac)
