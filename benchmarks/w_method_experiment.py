@@ -21,7 +21,8 @@ within 0.01, first five events within 5 ms, over 30 s):
   1/(embedded order + 1)).
 
     nice -n 12 .venv/bin/python benchmarks/w_method_experiment.py [--duration 30]
-        [--runs ros2:1e-3 ros34pw2:1e-5 ...] [--tick 1e-3] [--jacobian-age 20]
+        [--runs ros2:1e-3 ros34pw2:1e-5 ...] [--tick 1e-3] [--jacobian-age 20] [--max-norm]
+        [--locate ce_velocity tendon_slack ...]
 
 Prints one row per run: CPU real-time factor, accepted/rejected steps and Jacobian refreshes
 per simulated second, and the contract's figures against the reference; the core's
@@ -144,6 +145,41 @@ def fd_mechanics_jacobian(y, z, stim, assist_phi, C, W, B, y_shift, f_shift, f0)
                 B.D[i, j - NQ] = v
 
 
+#: non-smooth points of the model's force laws that are not contact-mode switches, each a
+#: set of switching functions whose sign ``--locate`` treats like a contact switch
+KINKS = {
+    "ce_velocity": 1,  # v_CE = 0: the two branches of the force-velocity law (slopes 1/(1+K), 1/((N-1)(1+7.56K)))
+    "ce_eccentric_limit": 2,  # f_v = N: the linear continuation beyond the eccentric asymptote
+    "tendon_slack": 4,  # tendon strain 0 (f_SE = (ε/ε_ref)² for ε > 0)
+    "pe_be": 8,  # l_CE = l_opt (parallel elasticity) and l_CE = (1 − w)·l_opt (buffer elasticity)
+    "joint_limits": 16,  # a soft joint limit engaging (ankle lower/upper, knee, hip)
+}
+N_KINK_SIGNS = 5 * 14 + 8
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def kink_signs(y, C, W, kinds, out):
+    """The signs of the switching functions of ``kinds`` (bit mask of KINKS) at y, into out."""
+    muscle_state(y, C, W)
+    for i in range(14):
+        m = i % 7
+        l_opt = C.l_opt[m]
+        v_norm = W.v_ce[i] / (C.v_max[m] * l_opt)
+        l_norm = y[ILCE + i] / l_opt
+        out[i] = (v_norm > 0.0) if kinds & 1 else 0.0
+        out[14 + i] = (v_norm > 1.0) if kinds & 2 else 0.0
+        out[28 + i] = (W.l_mtu[i] - y[ILCE + i] - C.l_slack[m] > 0.0) if kinds & 4 else 0.0
+        out[42 + i] = (l_norm > 1.0) if kinds & 8 else 0.0
+        out[56 + i] = (l_norm < 1.0 - C.w) if kinds & 8 else 0.0
+    for leg in range(2):
+        j = 3 * leg
+        o = 70 + 4 * leg
+        out[o] = (W.phi[j] < C.ankle_lo) if kinds & 16 else 0.0
+        out[o + 1] = (W.phi[j] > C.ankle_hi) if kinds & 16 else 0.0
+        out[o + 2] = (W.phi[j + 1] > C.knee_hi) if kinds & 16 else 0.0
+        out[o + 3] = (W.phi[j + 2] > C.hip_hi) if kinds & 16 else 0.0
+
+
 @numba.njit(error_model="numpy", _nrt=False)
 def _w_solve(r, g, B, out):
     """(I − g·W)·out = r with W's mechanics block [[0, I], [K, D]] (one NQ×NQ solve, B.A
@@ -213,7 +249,7 @@ def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, to
 @numba.njit(error_model="numpy", _nrt=False)
 def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j, record_every, rows,
           stance_delayed_out, tol, event_step_s, stats, power, work, extra, jac, U, tab_g, tab_a, tab_c, tab_m,
-          tab_e, tab_t, err_exponent, max_norm):
+          tab_e, tab_t, err_exponent, max_norm, kinds):
     """``kernel._ticks_adaptive_foh_loop`` with ``_w_step``; jac = [age, max age, refreshes, valid]."""
     sig, fce, fl, lnorm, y_try, z_try = _loop_scratch(work, y.shape[0], z.shape[0])
     nz, ny = z.shape[0], y.shape[0]
@@ -222,6 +258,7 @@ def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, m
     o += nz + N_SIGNALS
     stim_tick, stim_next, stim = work[o : o + 14], work[o + 14 : o + 28], work[o + 28 : o + 42]
     z_jac, y_shift = extra[0:nz], extra[nz : nz + ny]
+    signs_now, signs_try = extra[400 - 2 * N_KINK_SIGNS : 400 - N_KINK_SIGNS], extra[400 - N_KINK_SIGNS : 400]
     f_shift, f0, y_stage = extra[nz + ny : nz + 2 * ny], extra[nz + 2 * ny : nz + 3 * ny], extra[nz + 3 * ny : nz + 4 * ny]
     n_rows = 0
     T = C.dt
@@ -261,6 +298,17 @@ def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, m
                 stats[2] += 1
                 h_prop = max(0.25 * h, 0.999 * event_step_s)
                 continue
+            if kinds != 0:
+                kink_signs(y, C, W, kinds, signs_now)
+                kink_signs(y_try, C, W, kinds, signs_try)
+                crossed = False
+                for i in range(signs_now.shape[0]):
+                    if signs_now[i] != signs_try[i]:
+                        crossed = True
+                if h > event_step_s and crossed:
+                    stats[2] += 1
+                    h_prop = max(0.25 * h, 0.999 * event_step_s)
+                    continue
             stats[0] += 1
             jac[0] += 1.0
             copy_vector(y_try, y)
@@ -282,18 +330,20 @@ def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, m
 
 
 @numba.njit(error_model="numpy")
-def _advance(ctx, n_ticks, rows, extra, jac, U, tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, max_norm):
+def _advance(ctx, n_ticks, rows, extra, jac, U, tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, max_norm,
+             kinds):
     """The experiment's loop on a ``SimulationContext``, then the row of the final state."""
     result = _loop(ctx.y, ctx.z, ctx.buf, ctx.delayed, ctx.counters, ctx.h_state, ctx.C, ctx.W, ctx.B,
                    ctx.assist_phi, n_ticks, ctx.met, ctx.energy_j, ctx.record_every, rows, ctx.stance_delayed,
                    ctx.tolerance, ctx.event_step_s, ctx.stats, ctx.power, np.empty(LOOP_SCRATCH_SIZE), extra, jac,
-                   U[:, : ctx.y.shape[0]], tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, max_norm)
+                   U[:, : ctx.y.shape[0]], tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, max_norm, kinds)
     observe(ctx.y, ctx.z, ctx.assist_phi, ctx.counters[0] * ctx.C.dt, ctx.power, ctx.stance_delayed, ctx.C, ctx.W,
             ctx.B.y_stage, ctx.last_row)
     return result
 
 
-def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian_age: int, max_norm: bool = False):
+def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian_age: int, max_norm: bool = False,
+                          kinds: int = 0):
     """A ``Simulation`` (ros2w_foh settings) whose loop is the experiment's; returns (sim, jac)."""
     sim = Simulation(load_parameters(overrides={
         "integration.integrator": "ros2w_foh", "integration.dt_s": tick_s, "integration.tolerance": tolerance}))
@@ -301,7 +351,8 @@ def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian
     extra, jac, U = np.zeros(400), np.array([0.0, float(jacobian_age), 0.0, 0.0]), np.zeros((len(m), 100))
 
     def advance(ctx, n_ticks, rows):
-        return _advance(ctx, n_ticks, rows, extra, jac, U, g, a, c, m, e, t, 1.0 / (embedded_order + 1), max_norm)
+        return _advance(ctx, n_ticks, rows, extra, jac, U, g, a, c, m, e, t, 1.0 / (embedded_order + 1), max_norm,
+                        kinds)
 
     sim._advance_kernel = advance  # the rest of Simulation (rows, events, summary) as for ros2w_foh
     return sim, jac
@@ -327,6 +378,9 @@ def main() -> None:
     parser.add_argument("--jacobian-age", type=int, default=20, help="accepted steps between refreshes")
     parser.add_argument("--max-norm", action="store_true",
                         help="error test on the largest scaled component instead of the RMS over all")
+    parser.add_argument("--locate", nargs="*", default=[], choices=sorted(KINKS),
+                        help="non-smooth points located like contact switches (a step across one is redone "
+                             "until it is at most integration.event_step_s long)")
     args = parser.parse_args()
     for name, (tableau, embedded) in METHODS.items():
         print(f"{name}: local error order on y' = λy {local_error_order(tableau):.2f} (expected "
@@ -338,12 +392,13 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|")
     core = Simulation(load_parameters(overrides={"integration.integrator": "ros2w_foh", "integration.dt_s": args.tick}))
     walks = [("core ros2w_foh, model W:1e-3", core, None)]
+    kinds = sum(KINKS[k] for k in set(args.locate))
     for run in args.runs:
         method, tol = run.split(":")
         if method not in METHODS:
             parser.error(f"--runs: method {method!r} is not one of {sorted(METHODS)}")
         walks.append((f"{method}, FD W:{tol}", *experiment_simulation(method, float(tol), args.tick, args.jacobian_age,
-                                                                      args.max_norm)))
+                                                                      args.max_norm, kinds)))
     d = args.duration
     for name, sim, jac in walks:
         result, cpu, steps, refreshes = timed_walk(sim, d, jac)
