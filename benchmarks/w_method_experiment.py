@@ -22,7 +22,7 @@ within 0.01, first five events within 5 ms, over 30 s):
 
     nice -n 12 .venv/bin/python benchmarks/w_method_experiment.py [--duration 30]
         [--runs ros2:1e-3 ros34pw2:1e-5 ...] [--tick 1e-3] [--jacobian-age 20] [--max-norm]
-        [--locate ce_velocity tendon_slack ...]
+        [--locate ce_velocity tendon_slack ...] [--cap double_support ...] [--cap-step 2.5e-4]
 
 Prints one row per run: CPU real-time factor, accepted/rejected steps and Jacobian refreshes
 per simulated second, and the contract's figures against the reference; the core's
@@ -70,6 +70,8 @@ from geyer_sim.model.state import (
     NQ,
     SIG_STANCE,
     Z_STIM,
+    ZC_CONTACT,
+    ZC_STICK,
 )
 
 DEFAULT_RUNS = ("ros2:1e-3", "ros2:3e-4", "ros2:1e-5", "ros34pw2:1e-3", "ros34pw2:1e-4", "ros34pw2:3e-5",
@@ -108,6 +110,7 @@ def ros34pw2_tableau():
     return transformed_tableau(gamma, alpha, b, b_hat)
 
 
+JACOBIANS = ("mechanics", "full", "mechanics_ce")  # opts[5] is the index
 #: method → (tableau, order of the embedded solution)
 METHODS = {"ros2": (ros2_tableau(), 1), "ros34pw2": (ros34pw2_tableau(), 2)}
 
@@ -180,6 +183,104 @@ def kink_signs(y, C, W, kinds, out):
         out[o + 3] = (W.phi[j + 2] > C.hip_hi) if kinds & 16 else 0.0
 
 
+#: gait phases in which ``--cap`` limits the step (to ``--cap-step``), to find where long
+#: steps go wrong
+CAPS = {
+    "sliding": 1,  # a point in contact slides
+    "double_support": 2,  # both feet have a point in contact
+    "single_support": 4,  # one foot only
+    "after_mode_change": 8,  # within --cap-window of a contact switch (touchdown, lift-off, stick/slip)
+}
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def in_capped_phase(z, caps, since_mode_change_s, window_s):
+    """True if the contact modes z are in one of the phases of ``caps`` (bit mask of CAPS)."""
+    sliding = False
+    for i in range(4):
+        if z[ZC_CONTACT + i] != 0.0 and z[ZC_STICK + i] == 0.0:
+            sliding = True
+    left = z[ZC_CONTACT] != 0.0 or z[ZC_CONTACT + 1] != 0.0
+    right = z[ZC_CONTACT + 2] != 0.0 or z[ZC_CONTACT + 3] != 0.0
+    return ((caps & 1 and sliding) or (caps & 2 and left and right) or (caps & 4 and left != right)
+            or (caps & 8 and since_mode_change_s < window_s))
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def fd_full_jacobian(y, z, stim, assist_phi, C, W, J, y_shift, f_shift, f0):
+    """J = ∂F/∂y of the whole state by forward differences (``--full-jacobian``)."""
+    n = y.shape[0]
+    derivatives(y, z, stim, assist_phi, C, W, f0)
+    for j in range(n):
+        for i in range(n):
+            y_shift[i] = y[i]
+        d = 1e-7 * max(1.0, abs(y[j]))
+        y_shift[j] += d
+        derivatives(y_shift, z, stim, assist_phi, C, W, f_shift)
+        for i in range(n):
+            J[i, j] = (f_shift[i] - f0[i]) / d
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def fd_coupled_jacobian(y, z, stim, assist_phi, C, W, J, y_shift, f_shift, f0):
+    """The q̈ and dl_CE/dt rows of J for the columns q, q̇, l_CE (``--jacobian mechanics_ce``)."""
+    n = y.shape[0]
+    derivatives(y, z, stim, assist_phi, C, W, f0)
+    for j in range(ILCE + 14):
+        for i in range(n):
+            y_shift[i] = y[i]
+        d = 1e-7 * max(1.0, abs(y[j]))
+        y_shift[j] += d
+        derivatives(y_shift, z, stim, assist_phi, C, W, f_shift)
+        for i in range(NQ):
+            J[IQD + i, j] = (f_shift[IQD + i] - f0[IQD + i]) / d
+        for i in range(14):
+            J[ILCE + i, j] = (f_shift[ILCE + i] - f0[ILCE + i]) / d
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def _coupled_matrix(g, B, J, ce_gain):
+    """B.A = I − g·J_vv − g²·J_vq − g³·J_vc·diag(ce_gain)·J_cq (the CE block eliminated,
+    ce_gain = 1/(1 − g·∂l̇_CE/∂l_CE)), factored."""
+    for i in range(14):
+        ce_gain[i] = 1.0 / (1.0 - g * J[ILCE + i, ILCE + i])
+    for i in range(NQ):
+        for j in range(NQ):
+            s = 0.0
+            for m in range(14):
+                s += J[IQD + i, ILCE + m] * ce_gain[m] * J[ILCE + m, j]
+            B.A[i, j] = (1.0 if i == j else 0.0) - g * J[IQD + i, IQD + j] - g * g * J[IQD + i, j] - g * g * g * s
+    lu_factor(B.A, B.piv)
+
+
+@numba.njit(error_model="numpy", _nrt=False)
+def _coupled_solve(r, g, B, J, ce_gain, tmp, out):
+    """(I − g·W)·out = r with W's q, q̇ and l_CE rows from J, reduced to one NQ×NQ solve."""
+    for m in range(14):
+        s = r[ILCE + m]
+        for j in range(NQ):
+            s += g * J[ILCE + m, j] * r[j]
+        tmp[m] = ce_gain[m] * s
+    for i in range(NQ):
+        s = r[IQD + i]
+        for j in range(NQ):
+            s += g * J[IQD + i, j] * r[j]
+        for m in range(14):
+            s += g * J[IQD + i, ILCE + m] * tmp[m]
+        B.A_rhs[i] = s
+    lu_solve(B.A, B.piv, B.A_rhs, B.kv)
+    for i in range(NQ):
+        out[IQD + i] = B.kv[i]
+        out[i] = r[i] + g * B.kv[i]
+    for m in range(14):
+        s = r[ILCE + m]
+        for j in range(NQ):
+            s += g * J[ILCE + m, j] * out[j]
+        out[ILCE + m] = ce_gain[m] * s
+    for i in range(IACT, r.shape[0]):
+        out[i] = r[i]
+
+
 @numba.njit(error_model="numpy", _nrt=False)
 def _w_solve(r, g, B, out):
     """(I − g·W)·out = r with W's mechanics block [[0, I], [K, D]] (one NQ×NQ solve, B.A
@@ -200,14 +301,23 @@ def _w_solve(r, g, B, out):
 
 @numba.njit(error_model="numpy", _nrt=False)
 def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, tol, U, y_stage, stim, tab_g,
-            tab_a, tab_c, tab_m, tab_e, tab_t, max_norm):
-    """One step of the transformed W-method; returns the RMS (or max) error norm (≤ 1 accepted)."""
+            tab_a, tab_c, tab_m, tab_e, tab_t, max_norm, full, J, A_full, piv_full):
+    """One step of the transformed W-method; returns the RMS (or max) error norm (≤ 1 accepted).
+    ``full``: W is the whole-state J (one dense n×n solve per stage) instead of the blocks."""
     n = y.shape[0]
     g = tab_g * h
-    for i in range(NQ):
-        for j in range(NQ):
-            B.A[i, j] = (1.0 if i == j else 0.0) - g * B.D[i, j] - g * g * B.K[i, j]
-    lu_factor(B.A, B.piv)
+    if full == 1:
+        for i in range(n):
+            for j in range(n):
+                A_full[i, j] = (1.0 if i == j else 0.0) - g * J[i, j]
+        lu_factor(A_full, piv_full)
+    elif full == 2:
+        _coupled_matrix(g, B, J, B.ce_diag)
+    else:
+        for i in range(NQ):
+            for j in range(NQ):
+                B.A[i, j] = (1.0 if i == j else 0.0) - g * B.D[i, j] - g * g * B.K[i, j]
+        lu_factor(B.A, B.piv)
     for s in range(tab_m.shape[0]):
         for i in range(n):
             acc = y[i]
@@ -218,7 +328,7 @@ def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, to
         for i in range(14):
             stim[i] = stim_tick[i] + th * (stim_next[i] - stim_tick[i])
         derivatives(y_stage, z, stim, assist_phi, C, W, B.f)
-        if s == 0:  # the CE diagonal at y (W holds derivatives(y))
+        if s == 0 and full == 0:  # the CE diagonal at y (W holds derivatives(y))
             for i in range(14):
                 m = i % 7
                 d = 1e-7 * C.l_opt[m]
@@ -229,7 +339,12 @@ def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, to
             for j in range(s):
                 acc += tab_g * tab_c[s, j] * U[j, i]
             B.r[i] = acc
-        _w_solve(B.r, g, B, U[s])
+        if full == 1:
+            lu_solve(A_full, piv_full, B.r, U[s])
+        elif full == 2:
+            _coupled_solve(B.r, g, B, J, B.ce_diag, A_full[0, :14], U[s])  # A_full: unused here
+        else:
+            _w_solve(B.r, g, B, U[s])
     acc = 0.0
     for i in range(n):
         yo = y[i]
@@ -249,8 +364,11 @@ def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, to
 @numba.njit(error_model="numpy", _nrt=False)
 def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j, record_every, rows,
           stance_delayed_out, tol, event_step_s, stats, power, work, extra, jac, U, tab_g, tab_a, tab_c, tab_m,
-          tab_e, tab_t, err_exponent, max_norm, kinds):
-    """``kernel._ticks_adaptive_foh_loop`` with ``_w_step``; jac = [age, max age, refreshes, valid]."""
+          tab_e, tab_t, err_exponent, opts, J, A_full, piv_full):
+    """``kernel._ticks_adaptive_foh_loop`` with ``_w_step``; jac = [age, max age, refreshes, valid];
+    opts = [max norm, kink kinds (KINKS bits), cap phases (CAPS bits), cap (s), window after a mode change (s)]."""
+    max_norm, kinds, caps, full = opts[0] != 0.0, int(opts[1]), int(opts[2]), int(opts[5])
+    since_mode_change_s = 1.0
     sig, fce, fl, lnorm, y_try, z_try = _loop_scratch(work, y.shape[0], z.shape[0])
     nz, ny = z.shape[0], y.shape[0]
     o = FOH_SCRATCH_START
@@ -280,14 +398,21 @@ def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, m
         h_prop = h_state[0]
         while T - t > 1e-12:
             h = min(h_prop, T - t)
+            if caps != 0 and in_capped_phase(z, caps, since_mode_change_s, opts[4]):
+                h = min(h, opts[3])
             if jac[3] == 0.0 or jac[0] >= jac[1] or modes_differ(z_jac, z):
-                fd_mechanics_jacobian(y, z, stim_tick, assist_phi, C, W, B, y_shift, f_shift, f0)
+                if full == 1:
+                    fd_full_jacobian(y, z, stim_tick, assist_phi, C, W, J, y_shift, f_shift, f0)
+                elif full == 2:
+                    fd_coupled_jacobian(y, z, stim_tick, assist_phi, C, W, J, y_shift, f_shift, f0)
+                else:
+                    fd_mechanics_jacobian(y, z, stim_tick, assist_phi, C, W, B, y_shift, f_shift, f0)
                 copy_vector(z, z_jac)
                 jac[0] = 0.0
                 jac[2] += 1.0
                 jac[3] = 1.0
             err = _w_step(y, z, stim_tick, stim_next, t, T, assist_phi, h, C, W, B, y_try, tol, U, y_stage, stim,
-                          tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, max_norm)
+                          tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, max_norm, full, J, A_full, piv_full)
             if not (err <= 1.0) and h > 1e-8:
                 stats[1] += 1
                 h_prop = h * (max(0.2, 0.9 * err ** -err_exponent) if not math.isnan(err) else 0.2)
@@ -311,6 +436,7 @@ def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, m
                     continue
             stats[0] += 1
             jac[0] += 1.0
+            since_mode_change_s = 0.0 if modes_differ(z, z_try) else since_mode_change_s + h
             copy_vector(y_try, y)
             copy_vector(z_try, z)
             t += h
@@ -330,29 +456,33 @@ def _loop(y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, m
 
 
 @numba.njit(error_model="numpy")
-def _advance(ctx, n_ticks, rows, extra, jac, U, tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, max_norm,
-             kinds):
+def _advance(ctx, n_ticks, rows, extra, jac, U, tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, opts, J,
+             A_full, piv_full):
     """The experiment's loop on a ``SimulationContext``, then the row of the final state."""
     result = _loop(ctx.y, ctx.z, ctx.buf, ctx.delayed, ctx.counters, ctx.h_state, ctx.C, ctx.W, ctx.B,
                    ctx.assist_phi, n_ticks, ctx.met, ctx.energy_j, ctx.record_every, rows, ctx.stance_delayed,
                    ctx.tolerance, ctx.event_step_s, ctx.stats, ctx.power, np.empty(LOOP_SCRATCH_SIZE), extra, jac,
-                   U[:, : ctx.y.shape[0]], tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, max_norm, kinds)
+                   U[:, : ctx.y.shape[0]], tab_g, tab_a, tab_c, tab_m, tab_e, tab_t, err_exponent, opts, J, A_full, piv_full)
     observe(ctx.y, ctx.z, ctx.assist_phi, ctx.counters[0] * ctx.C.dt, ctx.power, ctx.stance_delayed, ctx.C, ctx.W,
             ctx.B.y_stage, ctx.last_row)
     return result
 
 
 def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian_age: int, max_norm: bool = False,
-                          kinds: int = 0):
+                          kinds: int = 0, caps: int = 0, cap_s: float = 2.5e-4, window_s: float = 0.03,
+                          jacobian: str = "mechanics"):
     """A ``Simulation`` (ros2w_foh settings) whose loop is the experiment's; returns (sim, jac)."""
     sim = Simulation(load_parameters(overrides={
         "integration.integrator": "ros2w_foh", "integration.dt_s": tick_s, "integration.tolerance": tolerance}))
     (g, a, c, m, e, t), embedded_order = METHODS[method]
     extra, jac, U = np.zeros(400), np.array([0.0, float(jacobian_age), 0.0, 0.0]), np.zeros((len(m), 100))
+    opts = np.array([float(max_norm), float(kinds), float(caps), cap_s, window_s, float(JACOBIANS.index(jacobian))])
+    n = sim.y.shape[0]
+    J, A_full, piv_full = np.zeros((n, n)), np.zeros((n, n)), np.zeros(n, dtype=np.int64)
 
     def advance(ctx, n_ticks, rows):
-        return _advance(ctx, n_ticks, rows, extra, jac, U, g, a, c, m, e, t, 1.0 / (embedded_order + 1), max_norm,
-                        kinds)
+        return _advance(ctx, n_ticks, rows, extra, jac, U, g, a, c, m, e, t, 1.0 / (embedded_order + 1), opts, J,
+                        A_full, piv_full)
 
     sim._advance_kernel = advance  # the rest of Simulation (rows, events, summary) as for ros2w_foh
     return sim, jac
@@ -381,6 +511,14 @@ def main() -> None:
     parser.add_argument("--locate", nargs="*", default=[], choices=sorted(KINKS),
                         help="non-smooth points located like contact switches (a step across one is redone "
                              "until it is at most integration.event_step_s long)")
+    parser.add_argument("--cap", nargs="*", default=[], choices=sorted(CAPS),
+                        help="gait phases in which the step is at most --cap-step")
+    parser.add_argument("--cap-step", type=float, default=2.5e-4, help="s")
+    parser.add_argument("--cap-window", type=float, default=0.03, help="s, for after_mode_change")
+    parser.add_argument("--jacobian", choices=JACOBIANS, default="mechanics",
+                        help="W from finite differences: the mechanics rows (q̈ by q, q̇) and the CE diagonal; "
+                             "the whole state (one dense solve per stage); or mechanics_ce, the q̈ and l̇_CE rows by "
+                             "q, q̇ and l_CE (the CE block eliminated: one NQ×NQ solve)")
     args = parser.parse_args()
     for name, (tableau, embedded) in METHODS.items():
         print(f"{name}: local error order on y' = λy {local_error_order(tableau):.2f} (expected "
@@ -393,12 +531,14 @@ def main() -> None:
     core = Simulation(load_parameters(overrides={"integration.integrator": "ros2w_foh", "integration.dt_s": args.tick}))
     walks = [("core ros2w_foh, model W:1e-3", core, None)]
     kinds = sum(KINKS[k] for k in set(args.locate))
+    caps = sum(CAPS[k] for k in set(args.cap))
     for run in args.runs:
         method, tol = run.split(":")
         if method not in METHODS:
             parser.error(f"--runs: method {method!r} is not one of {sorted(METHODS)}")
         walks.append((f"{method}, FD W:{tol}", *experiment_simulation(method, float(tol), args.tick, args.jacobian_age,
-                                                                      args.max_norm, kinds)))
+                                                                      args.max_norm, kinds, caps, args.cap_step,
+                                                                      args.cap_window, args.jacobian)))
     d = args.duration
     for name, sim, jac in walks:
         result, cpu, steps, refreshes = timed_walk(sim, d, jac)
