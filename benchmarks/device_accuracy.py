@@ -25,8 +25,10 @@ The walks with an ankle device are chaotic at the 1e-4 level (whether a swing fo
 heel bounces), so one walk against one reference is ill-posed for them. ``--ensemble N`` adds
 the well-posed contract (docs/devices.md, "Accuracy of the default integrator"): the
 reference set is rk4 25 µs, rk4 12.5 µs (refinement) and N rk4 25 µs walks from seeded
-perturbations of the initial state (normal, sd ``--perturbation`` in m/s on the forward
-velocity and in rad on the six joint angles); each compared walk must have its speed and
+perturbations of the initial state (normal, sd ``--perturbation`` in m/s or rad/s added to
+the velocity of each of the 11 coordinates; the positions, and so the contacts at t = 0, stay
+as they are: 1e-9 on a joint angle flips the left foot's contact at t = 0, whose points are on
+the ground to the last bit, and delays its first touchdown by a row); each compared walk must have its speed and
 stride within the set's range widened by 2 %, its stance fraction within the range widened by
 0.01, fall only if a reference walk falls (and walk if one walks), and its first five gait
 events within 5 ms of rk4 25 µs (trajectory-wise: they precede the divergence).
@@ -55,6 +57,7 @@ from geyer_sim.analysis.gait import summarise
 from geyer_sim.model.device import SHIPPED, integration_with_device, load_device
 from geyer_sim.model.parameters import load_parameters, parse_value
 from geyer_sim.model.simulation import Simulation
+from geyer_sim.model.state import IQD, NQ
 
 REFERENCE = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}
 REFINED = {"integration.integrator": "rk4", "integration.dt_s": 1.25e-5}
@@ -65,18 +68,19 @@ FIRST_EVENTS = 20  # the events of which the first one off by more than EVENTS_M
 EVENTS_MS = 5.0  # the events are on the 1 ms rows: a difference is whole ms, rounded off its float noise
 # --neighbours: the compared tolerances, as factors of the one ros2w uses for the case
 NEIGHBOUR_FACTORS = (1 / 3, 2 / 3, 1.0, 5 / 3, 10 / 3)
-# --ensemble: the perturbed initial state (reference §5): m/s on the velocity, rad on the angles
-PERTURBED = ("initial_state.forward_velocity_m_s",
-             *(f"initial_state.{side}_{joint}_deg" for side in ("left", "right") for joint in ("ankle", "knee", "hip")))
 # the figures of a walk and their allowances: relative (speed, strides, CoT) or absolute (stance fraction)
 FIGURES = {"speed_mps": ("relative", 0.02), "stride_s": ("relative", 0.02), "steady_stride_s": ("relative", 0.02),
            "stance_left": ("absolute", 0.01), "stance_right": ("absolute", 0.01), "cot": ("relative", 0.02)}
 CONTRACT_FIGURES = ("speed_mps", "stride_s", "stance_left", "stance_right")  # issue #10's; the rest shown
 
 
-def walk(device_name: str, controller: str | None, overrides: dict, duration_s: float) -> dict:
+def walk(device_name: str, controller: str | None, overrides: dict, duration_s: float,
+         velocity_noise: list[float] | None = None) -> dict:
+    """``velocity_noise`` (NQ,): added to the initial velocities (the ensemble's perturbation)."""
     device = None if device_name == "none" else load_device(device_name)
     sim = Simulation(load_parameters(overrides=overrides), device=device)
+    if velocity_noise is not None:
+        sim.y[IQD : IQD + NQ] += velocity_noise
     hook = None if controller is None else as_assist_hook(get_controller_class(controller)({}))
     cpu0 = time.process_time()
     result = sim.run(duration_s, assist=hook, control_period_s=1e-3)
@@ -143,12 +147,10 @@ def compare(ours: dict, ref: dict) -> dict:
 
 
 # ---- the well-posed contract over a reference ensemble (--ensemble) -----------------------------
-def perturbed_initial_state(seed: int, size: float) -> dict:
-    """Overrides of Geyer's initial state, seeded: normal noise of sd ``size`` added to the
-    forward velocity (m/s) and to the six joint angles (rad; the parameters are in degrees)."""
-    shipped = load_parameters()
-    noise = np.random.default_rng(seed).normal(0.0, size, len(PERTURBED))
-    return {key: shipped[key] + (dx if key.endswith("_m_s") else math.degrees(dx)) for key, dx in zip(PERTURBED, noise)}
+def initial_velocity_noise(seed: int, size: float) -> list[float]:
+    """The perturbation of an ensemble walk, seeded: normal noise of sd ``size`` (m/s, rad/s)
+    on the initial velocity of each coordinate (Geyer's initial state, reference §5)."""
+    return np.random.default_rng(seed).normal(0.0, size, NQ).tolist()
 
 
 def figures(w: dict) -> dict:
@@ -230,22 +232,23 @@ def main() -> None:
     parser.add_argument("--ensemble", type=int, default=0, metavar="N",
                         help="the well-posed contract: N perturbed rk4 25 us walks and rk4 12.5 us in the reference set")
     parser.add_argument("--perturbation", type=float, default=1e-9,
-                        help="sd of the initial-state perturbation of the ensemble (m/s, rad)")
+                        help="sd of the ensemble's perturbation of the initial velocities (m/s, rad/s)")
     parser.add_argument("--jobs", type=int, default=1, help="walks in that many processes")
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
     extra = {k: parse_value(v) for k, _, v in (t.partition("=") for t in args.set)}
     cases = ([tuple(c.split(":")) for c in args.cases] if args.cases else
              [(d, c) for d in SHIPPED for c in ("none", CONTROLLER_OF[d])])
-    plans = []  # per case: the overrides of its walks, the reference first
+    plans = []  # per case: (overrides, velocity noise) of its walks, the reference first
     for device_name, _ in cases:
-        references = [REFERENCE]
+        references = [(REFERENCE, None)]
         if args.ensemble:
-            references += [REFINED] + [{**REFERENCE, **perturbed_initial_state(seed, args.perturbation)}
-                                       for seed in range(1, args.ensemble + 1)]
-        plans.append((references, compared_settings(device_name, extra, args.tolerance, args.neighbours)))
-    specs = [(d, None if c == "none" else c, o, args.duration)
-             for (d, c), (references, compared) in zip(cases, plans) for o in references + compared]
+            references += [(REFINED, None)] + [(REFERENCE, initial_velocity_noise(seed, args.perturbation))
+                                               for seed in range(1, args.ensemble + 1)]
+        compared = [(o, None) for o in compared_settings(device_name, extra, args.tolerance, args.neighbours)]
+        plans.append((references, compared))
+    specs = [(d, None if c == "none" else c, o, args.duration, noise)
+             for (d, c), (references, compared) in zip(cases, plans) for o, noise in references + compared]
     pool = ProcessPoolExecutor(args.jobs) if args.jobs > 1 else None
     done = iter(pool.map(walk, *zip(*specs)) if pool else (walk(*s) for s in specs))
     rows, ensembles = [], []
@@ -263,7 +266,7 @@ def main() -> None:
                   f"[{sum(w['cpu_s'] for w in reference_set):.0f} s CPU]", flush=True)
             ensembles.append({"device": device_name, "controller": controller, "perturbation": args.perturbation,
                               "spread": band, "walks": reference_set})
-        for overrides in compared:
+        for overrides, _ in compared:
             ours = next(done)
             c = compare(ours, ref)
             print(f"{'':<29} {label_of(ours):<19}: speed {c['speed_pct']:+.2f} % stride {c['stride_pct']:+.2f} % "
