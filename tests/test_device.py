@@ -359,6 +359,7 @@ def test_simulate_with_a_device_reports_it(tmp_path) -> None:
 
 # ---- accuracy of the default integrator with a device (docs/devices.md, "Accuracy") -------
 ACCURACY_WALK_S = 8.0
+FIRST_FIVE_WALK_S = 2.0  # the fifth gait event (the second right heel strike) is at ≈ 1.5 s
 
 
 def _events_s(result) -> list[tuple[float, str]]:
@@ -396,6 +397,25 @@ def test_default_integrator_tracks_rk4_with_a_device(name: str) -> None:
         return (strikes[-1] - strikes[0]) / (len(strikes) - 1)
 
     assert mean_stride_s(ours) == pytest.approx(mean_stride_s(reference), rel=0.02)
+
+
+@pytest.mark.parametrize("name", ["ankle_emulator", "ankle_exo"])
+def test_first_five_events_hold_at_neighbouring_tolerances(name: str) -> None:
+    """The trajectory-wise part of the well-posed accuracy contract with an ankle device
+    (docs/devices.md, "Accuracy"): the first five gait events, which come before the walks
+    part, within 5 ms of RK4 25 µs at ros2w's actuated-ankle tolerance and at 1e-5 and 1e-4
+    too, so that they do not hold by one lucky setting. (The rest of the contract, 30 s walks
+    against a reference ensemble, is ``benchmarks/device_accuracy.py --ensemble``.)"""
+    device = load_device(name)
+
+    def first_five(overrides):
+        return _events_s(Simulation(load_parameters(overrides=overrides), device=device).run(FIRST_FIVE_WALK_S))[:5]
+
+    reference = first_five({"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})
+    for tolerance in (1e-5, load_parameters()["integration.actuated_ankle_tolerance"], 1e-4):
+        ours = first_five({"integration.tolerance": tolerance, "integration.actuated_ankle_tolerance": tolerance})
+        assert [k for _, k in ours] == [k for _, k in reference], tolerance
+        assert max(abs(a - b) for (a, _), (b, _) in zip(ours, reference, strict=True)) <= 5e-3 + 1e-9, tolerance
 
 
 def test_cli_warns_where_the_default_integrator_misses_the_contract(capsys) -> None:
