@@ -14,7 +14,9 @@ period, stance fraction and first-event errors against the reference.
 (e.g. ``git archive main | tar -x -C /tmp/old``; its numba cache in ``SRC/.numba_cache``),
 each walk in a fresh process, interleaved (new, old, new, old, ...) so that the load of a
 shared machine hits both alike; prints the median CPU real-time factor of each, their ratio
-and whether the two give the same rows bit for bit.
+and whether the two give the same rows bit for bit. ``--baseline-numba-opt N`` runs the
+baseline with ``NUMBA_OPT=N`` (LLVM optimisation level, numba's default 3; its cache then in
+``SRC/.numba_cache_optN``): with a copy of this tree as SRC, the run speed of another level.
 
 Targets: ≥ 60× real time on the converged gait (issue 10; issue 2 asked for 20×, 3× of
 today's is what ``--baseline`` checks); speed and stride within 2 %,
@@ -64,23 +66,27 @@ print(json.dumps({"cpu_s": cpu, "rows_sha": hashlib.sha256(r.rows.tobytes()).hex
 """
 
 
-def walk_in_process(src: str | None, overrides: dict, duration_s: float) -> dict:
+def walk_in_process(src: str | None, overrides: dict, duration_s: float, numba_opt: str | None = None) -> dict:
     """One timed walk in a fresh process, from this tree (src None) or another source tree."""
     env = dict(os.environ)
     if src is not None:
         env["PYTHONPATH"] = os.path.join(src, "src", "geyer_sim")
-        env["NUMBA_CACHE_DIR"] = os.path.join(src, ".numba_cache")
+        env["NUMBA_CACHE_DIR"] = os.path.join(src, ".numba_cache" + (f"_opt{numba_opt}" if numba_opt else ""))
+        if numba_opt:
+            env["NUMBA_OPT"] = numba_opt
     out = subprocess.run([sys.executable, "-c", WALK_SNIPPET, json.dumps(overrides), str(duration_s)],
                          env=env, check=True, capture_output=True, text=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def compare_with_baseline(src: str, duration_s: float, rounds: int, overrides: dict) -> None:
-    walk_in_process(src, overrides, 0.01)  # compile the baseline into its cache first
+def compare_with_baseline(src: str, duration_s: float, rounds: int, overrides: dict,
+                          numba_opt: str | None = None) -> None:
+    walk_in_process(src, overrides, 0.01, numba_opt)  # compile the baseline into its cache first
+    walk_in_process(None, overrides, 0.01)  # and this tree
     new, old = [], []
     for _ in range(rounds):
         new.append(walk_in_process(None, overrides, duration_s))
-        old.append(walk_in_process(src, overrides, duration_s))
+        old.append(walk_in_process(src, overrides, duration_s, numba_opt))
     rtf_new = sorted(duration_s / w["cpu_s"] for w in new)[rounds // 2]
     rtf_old = sorted(duration_s / w["cpu_s"] for w in old)[rounds // 2]
     same = {w["rows_sha"] for w in new} == {w["rows_sha"] for w in old} and len({w["rows_sha"] for w in new}) == 1
@@ -120,9 +126,10 @@ def main() -> None:
     parser.add_argument("--startup-only", action="store_true")
     parser.add_argument("--baseline", metavar="SRC", help="source tree to compare the default with")
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--baseline-numba-opt", choices=("0", "1", "2", "3"), help="NUMBA_OPT of the baseline")
     args = parser.parse_args()
     if args.baseline:
-        compare_with_baseline(args.baseline, args.duration, args.rounds, {})
+        compare_with_baseline(args.baseline, args.duration, args.rounds, {}, args.baseline_numba_opt)
         return
 
     with tempfile.TemporaryDirectory() as cache:

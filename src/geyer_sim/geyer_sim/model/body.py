@@ -17,8 +17,7 @@ Equations of motion (Lagrange with absolute coordinates): M(q)·q̈ = Σ_b J_b�
 
 import math
 
-import numba
-
+from .compiled import core_function
 from .state import IA_HAT, IX_HIP, IY_HIP, LEG_BASE
 
 # Points of one leg, in the order of ``leg_points``.
@@ -26,7 +25,7 @@ P_UPPER_THIGH, P_KNEE, P_LOWER_THIGH, P_ANKLE, P_SHANK, P_FOOT, P_HEEL, P_BALL =
 N_LEG_POINTS = 8
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def joint_angles(q, qd, out_phi, out_phi_rate):
     """Joint angles (rad, reference §1.3 φ-frame) and rates, order [L ankle, knee, hip, R ...].
 
@@ -44,7 +43,7 @@ def joint_angles(q, qd, out_phi, out_phi_rate):
         out_phi_rate[3 * leg + 2] = qd[IA_HAT] - qd[b]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def add_joint_torques(torque_phi, out_generalized):
     """Map joint torques (φ-frame, order of ``joint_angles``) to generalized forces.
 
@@ -60,7 +59,7 @@ def add_joint_torques(torque_phi, out_generalized):
         out_generalized[IA_HAT] += m_h
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def leg_point_coefficients(sheet, C, out_c):
     """c_k of each leg point on (thigh, shank, foot) unit vectors; out_c (8, 3)."""
     knee = -(C.l_thigh - sheet)
@@ -79,7 +78,7 @@ def leg_point_coefficients(sheet, C, out_c):
     out_c[P_BALL, 2] = C.f_ball
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def leg_points(q, qd, leg, C, coef, out_pos, out_vel, out_jac, out_bias):
     """Positions, velocities, local Jacobians and bias accelerations of one leg's 8 points.
 
@@ -129,7 +128,7 @@ def leg_points(q, qd, leg, C, coef, out_pos, out_vel, out_jac, out_bias):
         out_bias[p, 1] = by
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def foot_point_state(q, qd, leg, point, C):
     """Position and velocity (x, y, ẋ, ẏ) of the heel (point 0) or ball (1) of one leg."""
     b = LEG_BASE[leg]
@@ -145,7 +144,7 @@ def foot_point_state(q, qd, leg, point, C):
     return x, y, vx, vy
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def hat_point(q, qd, C):
     """HAT CG position, velocity and bias acceleration."""
     ca, sa = math.cos(q[IA_HAT]), math.sin(q[IA_HAT])
@@ -157,12 +156,12 @@ def hat_point(q, qd, C):
     return x, y, vx, vy, -C.l_hat * ca * w * w, -C.l_hat * sa * w * w
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def global_index(leg, col):
     return col if col < 2 else LEG_BASE[leg] + col - 2
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def add_body(mass, jac, bias, leg, C, M, rhs):
     """Accumulate one leg body's m·JᵀJ into M and Jᵀ(m·g − m·b) into rhs (local Jacobian)."""
     fx = -mass * bias[0]
@@ -178,7 +177,7 @@ def add_body(mass, jac, bias, leg, C, M, rhs):
             M[gi, gk] += mass * (jxi * jac[0, k] + jyi * jac[1, k])
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def mass_matrix_and_forces(q, qd, C, pos, vel, jac, bias, coef, M, rhs):
     """Fill M (11×11) and rhs with the inertial, gravity and velocity-product terms.
 
@@ -212,14 +211,14 @@ def mass_matrix_and_forces(q, qd, C, pos, vel, jac, bias, coef, M, rhs):
         M[b + 3, b + 3] += C.i_ft
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def add_point_force(leg, jac_point, fx, fy, rhs):
     """rhs += Jᵀ·F for a force (N) applied at a leg point."""
     for i in range(6):
         rhs[global_index(leg, i)] += jac_point[0, i] * fx + jac_point[1, i] * fy
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def solve_spd(M, rhs, out):
     """Solve M·x = rhs for the symmetric positive definite mass matrix (Cholesky, in place on M).
 
@@ -253,14 +252,14 @@ def solve_spd(M, rhs, out):
 
 # Array-to-array slice assignment (``a[:] = b``) makes numba compile its shape-mismatch error
 # message (string formatting, ≈ 15 s of a cold compile); these loops copy the same values.
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def copy_vector(src, dst):
     """dst[i] = src[i] for every i of dst (same length)."""
     for i in range(dst.shape[0]):
         dst[i] = src[i]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def copy_matrix(src, dst):
     """dst[i, j] = src[i, j] for every element of dst (same shape)."""
     for i in range(dst.shape[0]):

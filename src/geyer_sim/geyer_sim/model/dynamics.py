@@ -8,7 +8,6 @@ nothing in this module changes discrete state (reference §8 item 15).
 import math
 from collections import namedtuple
 
-import numba
 import numpy as np
 
 from .body import (
@@ -21,6 +20,7 @@ from .body import (
     mass_matrix_and_forces,
     solve_spd,
 )
+from .compiled import core_function
 from .contact import contact_force
 from .muscles import (
     leg_mtu_geometry,
@@ -82,12 +82,12 @@ def make_workspace() -> Workspace:
     )
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def ground_height(x, C):
     return ground_height_at(x, C.terrain_kind, C.terrain_x0, C.terrain_h, C.terrain_slope)
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def muscle_state(y, C, W):
     """Joint angles, MTU lengths, tendon forces and CE velocities into the workspace."""
     q = y[IQ : IQ + NQ]
@@ -102,7 +102,7 @@ def muscle_state(y, C, W):
             W.v_ce[i] = v
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def joint_torques_without_assistance(C, W):
     """Muscle plus soft-limit torque per joint (N·m, φ-frame) into W.torque."""
     nan = np.nan
@@ -120,12 +120,12 @@ def joint_torques_without_assistance(C, W):
         )
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def _clip(x, limit):
     return limit if x > limit else (max(x, -limit))
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def device_derivatives(y, command_phi, C, W):
     """Actuator and interface of each actuated joint (φ-frame); W.phi must be fresh.
 
@@ -178,7 +178,7 @@ def device_derivatives(y, command_phi, C, W):
 # (docs/model_notes.md, "Core speed"). The caller keeps its references for the call's
 # duration, so borrowing is safe; the arithmetic and the results are the same bit for bit.
 # numba refuses to compile such a function if it ever allocates (an error, not a leak).
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@core_function(inline=False)
 def derivatives(y, z, stim, assist_phi, C, W, dy):
     """ẏ for state y with held stimulation (14,), assistance torque (6, φ-frame) and modes z.
 

@@ -11,6 +11,7 @@ import numba
 import numpy as np
 
 from .body import copy_matrix
+from .compiled import core_function
 from .dynamics import derivatives
 from .state import (
     IACT,
@@ -36,7 +37,7 @@ def make_stage_buffers(ny: int = NY) -> StageBuffers:
     return StageBuffers(*(np.zeros(ny) for _ in range(5)))
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
+@core_function(inline=False)  # see dynamics NO_NRT
 def rk4_step(y, z, stim, assist_phi, dt, C, W, S):
     """Advance y in place by dt with classical RK4."""
     n = y.shape[0]
@@ -82,7 +83,7 @@ def make_w_buffers(ny: int = NY) -> WBuffers:
     )
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def _solve_pair(r, i1, i2, a, b, g, out_k):
     """(I − g·[[0, 1], [a, b]])·k = r for the components i1, i2."""
     det = 1.0 - g * b - g * g * a
@@ -91,7 +92,7 @@ def _solve_pair(r, i1, i2, a, b, g, out_k):
     out_k[i1] = r[i1] + g * k2
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def lu_factor(A, piv):
     """In-place LU with partial pivoting (Doolittle). Hand-written: for this 11×11 system the
     LAPACK call and its allocations cost more than the arithmetic in the hot loop."""
@@ -116,7 +117,7 @@ def lu_factor(A, piv):
                     A[i, j] -= f * A[k, j]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def lu_solve(A, piv, b, out):
     n = A.shape[0]
     for i in range(n):
@@ -137,7 +138,7 @@ def lu_solve(A, piv, b, out):
         out[i] = s / A[i, i]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def _w_solve(r, h, B, out_k):
     """Solve (I − γhW)·k = r with the block structure of W (see the module comment)."""
     g = ROS2_GAMMA * h
@@ -168,7 +169,7 @@ def _w_solve(r, h, B, out_k):
 # 1999 §2): the stages are then F(t_n, y_n) and F(t_n + h, y_n + k1) (ROS2's α₂₁ = 1), i.e.
 # stage 1 with u(t_n) and stage 2 with u(t_n + h); the weights and the error estimate stay.
 # ``ros2w_step`` is this with u(t_n) at both stages: the same operations, bit for bit.
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
+@core_function(inline=False)  # see dynamics NO_NRT
 def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
     """One ROS2 step of size h from y into y_out with stimulation ``stim_start`` at t_n and
     ``stim_end`` at t_n + h; returns the RMS error norm (≤ 1 accepted)."""
@@ -201,7 +202,7 @@ def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, r
     return math.sqrt(acc / n)
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
+@numba.njit(cache=True, inline="always", error_model="numpy")  # numba IR: no compiled level of its own
 def ros2w_step(y, z, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
     """One ROS2 step of size h from y into y_out with ``stim`` held; returns the RMS error
     norm (≤ 1 accepted)."""

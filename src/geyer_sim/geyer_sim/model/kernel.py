@@ -16,6 +16,7 @@ import numba
 import numpy as np
 
 from .body import copy_vector, foot_point_state
+from .compiled import core_function
 from .contact import update_contact_mode
 from .dynamics import derivatives, ground_height, muscle_state
 from .integrator import rk4_step, ros2w_step, ros2w_step_ramp
@@ -95,7 +96,7 @@ R_DEV_DEFLECTION = R_DEV_RATE + 6  # 6 interface deflection θ_a − φ
 N_COLUMNS = R_DEV_DEFLECTION + 6
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def sample_signals(y, z, C, W, out_sig):
     """Sensor signals of reference §3.1 at the current state (W holds fresh muscle_state)."""
     for leg in range(2):
@@ -119,7 +120,7 @@ def sample_signals(y, z, C, W, out_sig):
     out_sig[SIG_THETA_RATE] = -y[IQD + IA_HAT]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def signal_lag(sig, C):
     k = sig % N_SIG_PER_LEG if sig < 2 * N_SIG_PER_LEG else SIG_LOAD
     if k <= SIG_LAMBDA_TA:
@@ -129,8 +130,14 @@ def signal_lag(sig, C):
     return C.lag_short
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
 def update_contacts(y, z, C, W):
+    """:func:`update_contact_modes`, for a call from Python (``Simulation.reset``)."""
+    update_contact_modes(y, z, C, W)
+
+
+@core_function
+def update_contact_modes(y, z, C, W):
     """Contact-mode updates of the four foot points after an accepted step (``contact.py``)."""
     q = y[IQ : IQ + NQ]
     qd = y[IQD : IQD + NQ]
@@ -143,7 +150,7 @@ def update_contacts(y, z, C, W):
             )
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def fall_cause(y, C, W):
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
@@ -157,7 +164,7 @@ def fall_cause(y, C, W):
     return FALL_NONE
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def ce_force_and_fl(y, C, W, out_fce, out_fl, out_lnorm):
     """Contractile-element force F_CE = f_v·A·F_max·f_L (N) for the metabolic model."""
     for i in range(14):
@@ -177,7 +184,7 @@ def ce_force_and_fl(y, C, W, out_fce, out_fl, out_lnorm):
         out_lnorm[i] = l_norm
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
+@numba.njit(cache=True, inline="always", error_model="numpy")  # numba IR: inside ``observe``
 def write_row(y, z, assist_phi, t, met_power, C, W, scratch, row):
     """The record row of state y at time t into ``row``; ``scratch`` (ny,) receives ẏ (unused).
 
@@ -220,7 +227,7 @@ def write_row(y, z, assist_phi, t, met_power, C, W, scratch, row):
             row[R_ASSIST + j] = W.dev_delivered[j]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def neural_tick(y, z, buf, delayed, tick, C, W, sig):
     """Sample sensors into the delay line, read it, update memories and the held stimulation."""
     L = C.buf_len
@@ -236,7 +243,7 @@ def neural_tick(y, z, buf, delayed, tick, C, W, sig):
     leg_stimulation(delayed, z, 1, C, z[Z_STIM : Z_STIM + 14])
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def modes_differ(z_a, z_b):
     """True if a contact or stick/slip flag differs (anchors may move without an event)."""
     for i in range(ZC_CONTACT, ZC_ANCHOR):
@@ -253,7 +260,7 @@ def observe(y, z, assist_phi, time_s, power, stance_delayed, C, W, scratch, last
     last_row[R_STANCE_DELAYED + 1] = stance_delayed[1]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def accumulate_metabolic_energy(y, z, C, W, met, interval_s, power, energy_j, fce, fl, lnorm):
     """Metabolic power of the current state into ``power`` and power·interval into ``energy_j``.
 
@@ -289,7 +296,7 @@ def _loop_scratch(work, ny, nz):
             work[N_SIGNALS + 28 : o], work[o : o + ny], work[o + _MAX_NY : o + _MAX_NY + nz])
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
+@core_function(inline=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
     record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, work,
@@ -329,7 +336,7 @@ def _ticks_adaptive_loop(
                 h_prop = h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
                 continue
             copy_vector(z, z_try)
-            update_contacts(y_try, z_try, C, W)
+            update_contact_modes(y_try, z_try, C, W)
             if h > event_step_s and modes_differ(z, z_try):
                 stats[2] += 1
                 h_prop = max(0.25 * h, 0.999 * event_step_s)
@@ -351,7 +358,7 @@ def _ticks_adaptive_loop(
     return n_ticks, n_rows, FALL_NONE
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def stimulation_of_next_tick(buf, tick, C, z, z_scratch, delayed_next, stim_next):
     """The stimulation tick ``tick`` + 1 will compute, computed now into ``stim_next``.
 
@@ -368,7 +375,7 @@ def stimulation_of_next_tick(buf, tick, C, z, z_scratch, delayed_next, stim_next
     leg_stimulation(delayed_next, z_scratch, 1, C, stim_next)
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
+@core_function(inline=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_foh_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
     record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, work,
@@ -429,7 +436,7 @@ def _ticks_adaptive_foh_loop(
                 h_prop = h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
                 continue
             copy_vector(z, z_try)
-            update_contacts(y_try, z_try, C, W)
+            update_contact_modes(y_try, z_try, C, W)
             if h > event_step_s and modes_differ(z, z_try):
                 stats[2] += 1
                 h_prop = max(0.25 * h, 0.999 * event_step_s)
@@ -453,7 +460,7 @@ def _ticks_adaptive_foh_loop(
     return n_ticks, n_rows, FALL_NONE
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
+@core_function(inline=False)  # see LOOP_NO_NRT
 def _steps_loop(
     y, z, buf, delayed, counters, C, W, S, assist_phi, n_steps, met, energy_j,
     record_every, rows, stance_delayed_out, power, work,
@@ -480,7 +487,7 @@ def _steps_loop(
             return n, n_rows, FALL_NON_FINITE
         rk4_step(y, z, z[Z_STIM : Z_STIM + 14], assist_phi, dt, C, W, S)
         counters[0] = k + 1
-        update_contacts(y, z, C, W)
+        update_contact_modes(y, z, C, W)
         stance_delayed_out[0] = delayed[SIG_STANCE]
         stance_delayed_out[1] = delayed[N_SIG_PER_LEG + SIG_STANCE]
         if (k + 1) % record_every == 0 and n_rows < rows.shape[0]:

@@ -122,6 +122,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from .compiled import core_function
+
 # --------------------------------------------------------------------------
 # Constants (sources in the module docstring)
 # --------------------------------------------------------------------------
@@ -240,7 +242,7 @@ class MetabolicMuscleConstants:
 # --------------------------------------------------------------------------
 # numba kernels
 # --------------------------------------------------------------------------
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def muscle_metabolic_rates_w(
     excitation,
     activation,
@@ -373,7 +375,7 @@ def muscle_metabolic_power_w(
     )[3]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def muscles_metabolic_power_w(
     excitation,
     activation,

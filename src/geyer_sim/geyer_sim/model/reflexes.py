@@ -6,8 +6,8 @@ sum is clipped to [0.01, 1] per muscle (§3.7). The discrete memories (double-su
 flip-flops §3.3, held take-off lean §3.6) are updated by ``update_reflex_memories`` between steps.
 """
 
-import numba
 
+from .compiled import core_function
 from .state import (
     N_SIG_PER_LEG,
     SIG_F_GAS,
@@ -32,12 +32,12 @@ from .state import (
 SOL, TA, GAS, VAS, HAM, GLU, HFL = range(7)
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def clip(x, lo, hi):
     return lo if x < lo else (min(x, hi))
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def update_reflex_memories(delayed, z, C):
     """Double-support flip-flops (§3.3) and held take-off lean (§3.6) from delayed stance flags."""
     stance_l = delayed[SIG_STANCE] > 0.5
@@ -59,7 +59,7 @@ def update_reflex_memories(delayed, z, C):
         z[Z_DTHETA_TO + 1] = theta_error
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def leg_stimulation(delayed, z, leg, C, out_stim):
     """Stimulations of one leg's 7 muscles (reference §3.5 stance, §3.6 swing, §3.7 clip)."""
     s = leg * N_SIG_PER_LEG

@@ -15,9 +15,8 @@ its order for any matrix, the approximation only has to carry the stiff eigenval
 
 import math
 
-import numba
-
 from .body import P_BALL, P_HEEL, global_index
+from .compiled import core_function
 from .dynamics import ground_height
 from .muscles import muscle_force_and_velocity
 from .state import (
@@ -35,7 +34,7 @@ from .state import (
 )
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def _add_joint_terms(K, D, gi, gj, si, sj, k_phi, d_phi):
     """Add ∂M/∂φ, ∂M/∂φ̇ of a joint φ = sᵢ·q[gi] + sⱼ·q[gj] + const to K and D."""
     idx = (gi, gj)
@@ -46,7 +45,7 @@ def _add_joint_terms(K, D, gi, gj, si, sj, k_phi, d_phi):
             D[idx[a], idx[b]] += sgn[a] * sgn[b] * d_phi
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def _limit_derivatives(phi, rate, lower, upper, c, w):
     """∂M_lim/∂φ and ∂M_lim/∂φ̇ of ``muscles.soft_limit_torque``."""
     k_phi = 0.0
@@ -64,7 +63,7 @@ def _limit_derivatives(phi, rate, lower, upper, c, w):
     return k_phi, d_phi
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def stiff_jacobian(y, z, C, W, K, D, ce_diag):
     """Fill K, D (NQ×NQ) and ce_diag (14) at state y; W must hold ``derivatives(y)``'s kinematics."""
     K[:, :] = 0.0
@@ -141,7 +140,7 @@ def stiff_jacobian(y, z, C, W, K, D, ce_diag):
     return NQ
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def device_blocks(y, C, out_ab):
     """(a, b) of the two linear pairs of each actuator (``dynamics.device_derivatives``):
     torque tracking v̇ = −ω²·τ_a − 2ζω·v + …, output θ̈_a = −k/J·θ_a − c/J·θ̇_a + … with

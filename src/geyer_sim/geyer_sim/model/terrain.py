@@ -7,12 +7,12 @@ usual approximation (the normal tilts by the slope angle; < 2 % of the vertical 
 
 import math
 
-import numba
+from .compiled import core_function
 
 TERRAIN_FLAT, TERRAIN_STEP, TERRAIN_SLOPE = 0, 1, 2
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def ground_height_at(x_m, kind, start_x_m, step_height_m, slope_rad):
     """Ground height (m) at horizontal position ``x_m``."""
     if kind == TERRAIN_STEP:
