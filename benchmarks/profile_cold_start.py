@@ -12,8 +12,13 @@ and wall time (``getrusage`` of the child).
     .venv/bin/python benchmarks/profile_cold_start.py [--integrator ros2w|rk4|ros2w_foh] [--json F]
         [--numba-opt 0-3]
 
+    .venv/bin/python benchmarks/profile_cold_start.py --rounds 3 [--baseline SRC] [--opt-levels 3 2 1]
+
 ``--numba-opt N`` sets ``NUMBA_OPT`` in the child (LLVM optimisation level of every function;
 numba's default 3). Another tree: ``PYTHONPATH=SRC/src/geyer_sim`` before the command.
+``--rounds N``: no profile, only the child's CPU and wall time of N cold starts of each
+variant (this tree at each of ``--opt-levels``, and ``--baseline SRC``, another source tree),
+interleaved so that the changing load of a shared machine hits all alike; medians.
 
 A benchmark, not a test.
 """
@@ -123,12 +128,36 @@ def report(result: dict) -> None:
           f"{result['rusage_wall']:.1f} s wall (load {os.getloadavg()[0]:.1f})")
 
 
+def compare(overrides: dict, rounds: int, opt_levels: list[str], baseline: str | None) -> None:
+    variants = {f"this tree, NUMBA_OPT={o}": {"NUMBA_OPT": o} for o in opt_levels}
+    if baseline:
+        variants[f"{baseline}, NUMBA_OPT=3"] = {"PYTHONPATH": os.path.join(baseline, "src", "geyer_sim")}
+    times = {name: [] for name in variants}
+    for i in range(rounds):
+        for name, env in variants.items():
+            r = profile(overrides, env)
+            times[name].append((r["rusage_cpu"], r["rusage_wall"]))
+            print(f"round {i + 1} {name}: {r['rusage_cpu']:.1f} CPU s, {r['rusage_wall']:.1f} s wall "
+                  f"(load {os.getloadavg()[0]:.1f})", flush=True)
+    for name, t in times.items():
+        cpu = sorted(c for c, _ in t)[len(t) // 2]
+        wall = sorted(w for _, w in t)[len(t) // 2]
+        print(f"{name}: median {cpu:.1f} CPU s, {wall:.1f} s wall of {len(t)} cold starts "
+              f"(range {min(c for c, _ in t):.1f}-{max(c for c, _ in t):.1f} CPU s)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--integrator", choices=sorted(INTEGRATORS), default="ros2w")
     parser.add_argument("--json", help="also write the raw records to this file")
     parser.add_argument("--numba-opt", choices=("0", "1", "2", "3"), help="NUMBA_OPT of the child")
+    parser.add_argument("--rounds", type=int, help="compare cold starts only, N interleaved rounds")
+    parser.add_argument("--baseline", metavar="SRC", help="with --rounds: also this source tree")
+    parser.add_argument("--opt-levels", nargs="+", default=["3"], help="with --rounds: NUMBA_OPT values")
     args = parser.parse_args()
+    if args.rounds:
+        compare(INTEGRATORS[args.integrator], args.rounds, args.opt_levels, args.baseline)
+        return
     result = profile(INTEGRATORS[args.integrator], {"NUMBA_OPT": args.numba_opt} if args.numba_opt else None)
     report(result)
     if args.json:

@@ -171,7 +171,8 @@ def device_derivatives(y, command_phi, C, W):
 
 
 # NO_NRT: the hot functions that are called, not inlined (``derivatives``, the integrator
-# steps, ``kernel.write_row``/``observe``) allocate nothing, so they are compiled without
+# steps, ``kernel.observe``), and every ``compiled.core_function``, allocate nothing, so they
+# are compiled without
 # numba's reference counting (``_nrt=False``). With it, every call increments and decrements
 # the count of each array argument at entry and exit, ≈ 110 atomic operations per call for
 # the ~50 arrays of C, W and the state: ≈ 0.45 µs of a 2.6 µs ``derivatives`` call

@@ -61,9 +61,11 @@ from .state import (
 
 # LOOP_INLINING: the loops' wrappers are inlined (numba IR) into the one entry point of each
 # integrator (context.advance_adaptive / advance_fixed); the loops themselves are compiled
-# separately, without reference counting (LOOP_NO_NRT). Every separately compiled
-# caller re-optimizes, at LLVM level, the whole module of its callees linked into it; one
-# level fewer of such callers cut ≈ 20 s of a cold compile (docs/model_notes.md).
+# separately, without reference counting (LOOP_NO_NRT). Every separately compiled function
+# re-optimizes, at LLVM level, the whole module of its callees linked into it and emits its
+# machine code again (≈ 1-3 s per level that holds ``derivatives``), so the levels that hold
+# it are few: derivatives, ros2w_step_ramp, observe, the loop, the entry point
+# (docs/model_notes.md, "Start-up and memory"; ``compiled.py`` for the small functions).
 FALL_NONE, FALL_NON_FINITE, FALL_HIP_HEIGHT, FALL_ANKLE, FALL_KNEE, FALL_HIP = range(6)
 FALL_CAUSES = ("", "non_finite_state", "hip_height", "ankle_angle", "knee_angle", "hip_angle")
 
