@@ -17,7 +17,8 @@ Equations of motion (Lagrange with absolute coordinates): M(q)·q̈ = Σ_b J_b�
 
 import math
 
-from .compiled import core_function
+import numba
+
 from .state import IA_HAT, IX_HIP, IY_HIP, LEG_BASE
 
 # Points of one leg, in the order of ``leg_points``.
@@ -25,7 +26,7 @@ P_UPPER_THIGH, P_KNEE, P_LOWER_THIGH, P_ANKLE, P_SHANK, P_FOOT, P_HEEL, P_BALL =
 N_LEG_POINTS = 8
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def joint_angles(q, qd, out_phi, out_phi_rate):
     """Joint angles (rad, reference §1.3 φ-frame) and rates, order [L ankle, knee, hip, R ...].
 
@@ -43,7 +44,7 @@ def joint_angles(q, qd, out_phi, out_phi_rate):
         out_phi_rate[3 * leg + 2] = qd[IA_HAT] - qd[b]
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def add_joint_torques(torque_phi, out_generalized):
     """Map joint torques (φ-frame, order of ``joint_angles``) to generalized forces.
 
@@ -59,7 +60,7 @@ def add_joint_torques(torque_phi, out_generalized):
         out_generalized[IA_HAT] += m_h
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def leg_point_coefficients(sheet, C, out_c):
     """c_k of each leg point on (thigh, shank, foot) unit vectors; out_c (8, 3)."""
     knee = -(C.l_thigh - sheet)
@@ -78,7 +79,7 @@ def leg_point_coefficients(sheet, C, out_c):
     out_c[P_BALL, 2] = C.f_ball
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def leg_points(q, qd, leg, C, coef, out_pos, out_vel, out_jac, out_bias):
     """Positions, velocities, local Jacobians and bias accelerations of one leg's 8 points.
 
@@ -128,7 +129,7 @@ def leg_points(q, qd, leg, C, coef, out_pos, out_vel, out_jac, out_bias):
         out_bias[p, 1] = by
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def foot_point_state(q, qd, leg, point, C):
     """Position and velocity (x, y, ẋ, ẏ) of the heel (point 0) or ball (1) of one leg."""
     b = LEG_BASE[leg]
@@ -144,7 +145,7 @@ def foot_point_state(q, qd, leg, point, C):
     return x, y, vx, vy
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def hat_point(q, qd, C):
     """HAT CG position, velocity and bias acceleration."""
     ca, sa = math.cos(q[IA_HAT]), math.sin(q[IA_HAT])
@@ -156,12 +157,12 @@ def hat_point(q, qd, C):
     return x, y, vx, vy, -C.l_hat * ca * w * w, -C.l_hat * sa * w * w
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def global_index(leg, col):
     return col if col < 2 else LEG_BASE[leg] + col - 2
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def add_body(mass, jac, bias, leg, C, M, rhs):
     """Accumulate one leg body's m·JᵀJ into M and Jᵀ(m·g − m·b) into rhs (local Jacobian)."""
     fx = -mass * bias[0]
@@ -177,7 +178,7 @@ def add_body(mass, jac, bias, leg, C, M, rhs):
             M[gi, gk] += mass * (jxi * jac[0, k] + jyi * jac[1, k])
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def mass_matrix_and_forces(q, qd, C, pos, vel, jac, bias, coef, M, rhs):
     """Fill M (11×11) and rhs with the inertial, gravity and velocity-product terms.
 
@@ -211,14 +212,14 @@ def mass_matrix_and_forces(q, qd, C, pos, vel, jac, bias, coef, M, rhs):
         M[b + 3, b + 3] += C.i_ft
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def add_point_force(leg, jac_point, fx, fy, rhs):
     """rhs += Jᵀ·F for a force (N) applied at a leg point."""
     for i in range(6):
         rhs[global_index(leg, i)] += jac_point[0, i] * fx + jac_point[1, i] * fy
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def solve_spd(M, rhs, out):
     """Solve M·x = rhs for the symmetric positive definite mass matrix (Cholesky, in place on M).
 
@@ -252,14 +253,14 @@ def solve_spd(M, rhs, out):
 
 # Array-to-array slice assignment (``a[:] = b``) makes numba compile its shape-mismatch error
 # message (string formatting, ≈ 15 s of a cold compile); these loops copy the same values.
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def copy_vector(src, dst):
     """dst[i] = src[i] for every i of dst (same length)."""
     for i in range(dst.shape[0]):
         dst[i] = src[i]
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def copy_matrix(src, dst):
     """dst[i, j] = src[i, j] for every element of dst (same shape)."""
     for i in range(dst.shape[0]):

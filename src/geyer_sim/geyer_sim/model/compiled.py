@@ -1,18 +1,22 @@
-"""How the internal functions of the compiled core are compiled: for a short cold start.
+"""How some internal functions of the compiled core are compiled: for a shorter cold start.
 
-``core_function`` is ``numba.njit`` for a function that only compiled code calls (the body,
-muscle, contact and reflex laws, the integrator steps, ...). Measured on a cold start
-(``benchmarks/profile_cold_start.py``, docs/model_notes.md "Start-up and memory"), two costs
-dominated and this avoids both, with the same machine code in the end:
+``core_function`` is ``numba.njit`` for a function that only compiled code calls. Measured on
+a cold start (``benchmarks/profile_cold_start.py``, docs/model_notes.md "Start-up and
+memory"), two costs dominated, and this avoids both:
 
 * numba's IR inlining (``inline="always"``) re-translates, re-types and re-lowers a callee at
-  every call site, inside the caller's ever larger function (half of ``derivatives``' compile).
-  Here each function is compiled once per signature and inlined by LLVM instead
-  (``forceinline``: LLVM's ``alwaysinline``), which yields the same operations in the same
-  order: the rows are the same bit for bit.
-* the Python entry (``cpython wrapper``) numba builds for every compiled function unboxes each
+  every call site, inside the caller's ever larger function. A ``core_function`` is compiled
+  once per signature and inlined by LLVM instead (``forceinline``: LLVM's ``alwaysinline``):
+  the same operations in the same order, so the rows are the same bit for bit.
+* the Python entry (cpython wrapper) numba builds for every compiled function unboxes each
   argument; for the constant record C (~100 fields, ~30 arrays) and the workspace tuples that
-  is ≈ 0.5–1 s of compile per function. These functions have none (nor a C-callable one).
+  is ≈ 0.5–1 s of compile per function. A ``core_function`` has none (nor a C-callable one).
+
+Not everything is one: LLVM-inlined, the body and muscle laws made ``dynamics.derivatives``
+≈ 1.5× slower (the giant numba-inlined function gets two rounds of LLVM's optimiser, the
+LLVM-inlined one only the module round), so ``derivatives``' helpers (body, muscles,
+contact, terrain, dynamics), the metabolic model and ``write_row`` stay numba-inlined; the
+stiff Jacobian, the LU solves, the reflexes and the tick's helpers measured the same speed.
 
 They are compiled without reference counting (``_nrt=False``, see dynamics NO_NRT): they
 allocate nothing and borrow their arguments from the caller.

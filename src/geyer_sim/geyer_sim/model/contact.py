@@ -7,10 +7,10 @@ in contact at the step's start but penetrates in a stage uses a *fresh* stick co
 its current x (zero horizontal force), never the anchor left over from its previous stance.
 """
 
-from .compiled import core_function
+import numba
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def vertical_force(penetration_m, vy_m_s, C):
     """F_y = −k_y·Δy·(1 − ẏ/v_max) while Δy ≤ 0 and ẏ/v_max < 1, else 0 (no adhesion)."""
     if penetration_m > 0.0:
@@ -21,7 +21,7 @@ def vertical_force(penetration_m, vy_m_s, C):
     return -C.ky * penetration_m * (1.0 - ratio)
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def stick_force(x_m, anchor_m, vx_m_s, fy, C):
     """F_x = −k_x·Δx·(1 + sgn(Δx)·ẋ/v_max)·[F_y > 0], Δx = x − anchor (no clamp, §8 item 19)."""
     if fy <= 0.0:
@@ -31,7 +31,7 @@ def stick_force(x_m, anchor_m, vx_m_s, fy, C):
     return -C.kx * dx * (1.0 + sgn * vx_m_s / C.vx)
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def slide_force(vx_m_s, fy, C):
     """F_x = −sgn(ẋ)·μ_slide·F_y."""
     if vx_m_s > 0.0:
@@ -41,7 +41,7 @@ def slide_force(vx_m_s, fy, C):
     return 0.0
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def contact_force(x, y, vx, vy, ground_y, in_contact, stick, anchor, C):
     """Ground force (F_x, F_y) in N on one point during a stage, given the step's modes."""
     penetration = y - ground_y
@@ -55,7 +55,7 @@ def contact_force(x, y, vx, vy, ground_y, in_contact, stick, anchor, C):
     return slide_force(vx, fy, C), fy
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def update_contact_mode(x, y, vx, vy, ground_y, z, i_contact, i_stick, i_anchor, C):
     """Between steps: touchdown, lift-off and stick↔slide switches of one point (reference §4).
 

@@ -8,6 +8,7 @@ nothing in this module changes discrete state (reference §8 item 15).
 import math
 from collections import namedtuple
 
+import numba
 import numpy as np
 
 from .body import (
@@ -82,12 +83,12 @@ def make_workspace() -> Workspace:
     )
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def ground_height(x, C):
     return ground_height_at(x, C.terrain_kind, C.terrain_x0, C.terrain_h, C.terrain_slope)
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def muscle_state(y, C, W):
     """Joint angles, MTU lengths, tendon forces and CE velocities into the workspace."""
     q = y[IQ : IQ + NQ]
@@ -102,7 +103,7 @@ def muscle_state(y, C, W):
             W.v_ce[i] = v
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def joint_torques_without_assistance(C, W):
     """Muscle plus soft-limit torque per joint (N·m, φ-frame) into W.torque."""
     nan = np.nan
@@ -120,12 +121,12 @@ def joint_torques_without_assistance(C, W):
         )
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _clip(x, limit):
     return limit if x > limit else (max(x, -limit))
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def device_derivatives(y, command_phi, C, W):
     """Actuator and interface of each actuated joint (φ-frame); W.phi must be fresh.
 

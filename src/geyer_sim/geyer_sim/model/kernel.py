@@ -132,14 +132,8 @@ def signal_lag(sig, C):
     return C.lag_short
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def update_contacts(y, z, C, W):
-    """:func:`update_contact_modes`, for a call from Python (``Simulation.reset``)."""
-    update_contact_modes(y, z, C, W)
-
-
-@core_function
-def update_contact_modes(y, z, C, W):
     """Contact-mode updates of the four foot points after an accepted step (``contact.py``)."""
     q = y[IQ : IQ + NQ]
     qd = y[IQD : IQD + NQ]
@@ -166,7 +160,7 @@ def fall_cause(y, C, W):
     return FALL_NONE
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def ce_force_and_fl(y, C, W, out_fce, out_fl, out_lnorm):
     """Contractile-element force F_CE = f_v·A·F_max·f_L (N) for the metabolic model."""
     for i in range(14):
@@ -262,7 +256,7 @@ def observe(y, z, assist_phi, time_s, power, stance_delayed, C, W, scratch, last
     last_row[R_STANCE_DELAYED + 1] = stance_delayed[1]
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def accumulate_metabolic_energy(y, z, C, W, met, interval_s, power, energy_j, fce, fl, lnorm):
     """Metabolic power of the current state into ``power`` and power·interval into ``energy_j``.
 
@@ -338,7 +332,7 @@ def _ticks_adaptive_loop(
                 h_prop = h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
                 continue
             copy_vector(z, z_try)
-            update_contact_modes(y_try, z_try, C, W)
+            update_contacts(y_try, z_try, C, W)
             if h > event_step_s and modes_differ(z, z_try):
                 stats[2] += 1
                 h_prop = max(0.25 * h, 0.999 * event_step_s)
@@ -438,7 +432,7 @@ def _ticks_adaptive_foh_loop(
                 h_prop = h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
                 continue
             copy_vector(z, z_try)
-            update_contact_modes(y_try, z_try, C, W)
+            update_contacts(y_try, z_try, C, W)
             if h > event_step_s and modes_differ(z, z_try):
                 stats[2] += 1
                 h_prop = max(0.25 * h, 0.999 * event_step_s)
@@ -489,7 +483,7 @@ def _steps_loop(
             return n, n_rows, FALL_NON_FINITE
         rk4_step(y, z, z[Z_STIM : Z_STIM + 14], assist_phi, dt, C, W, S)
         counters[0] = k + 1
-        update_contact_modes(y, z, C, W)
+        update_contacts(y, z, C, W)
         stance_delayed_out[0] = delayed[SIG_STANCE]
         stance_delayed_out[1] = delayed[N_SIG_PER_LEG + SIG_STANCE]
         if (k + 1) % record_every == 0 and n_rows < rows.shape[0]:

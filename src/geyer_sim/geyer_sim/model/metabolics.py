@@ -122,8 +122,6 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .compiled import core_function
-
 # --------------------------------------------------------------------------
 # Constants (sources in the module docstring)
 # --------------------------------------------------------------------------
@@ -242,7 +240,7 @@ class MetabolicMuscleConstants:
 # --------------------------------------------------------------------------
 # numba kernels
 # --------------------------------------------------------------------------
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def muscle_metabolic_rates_w(
     excitation,
     activation,
@@ -375,7 +373,7 @@ def muscle_metabolic_power_w(
     )[3]
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def muscles_metabolic_power_w(
     excitation,
     activation,

@@ -11,10 +11,8 @@ import math
 import numba
 import numpy as np
 
-from .compiled import core_function
 
-
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def tendon_force_factor(strain, ref_strain):
     """f_SE(ε) = (ε/ε_ref)² for ε > 0 (reference §2.2)."""
     if strain > 0.0:
@@ -23,14 +21,14 @@ def tendon_force_factor(strain, ref_strain):
     return 0.0
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def force_length_factor(l_norm, width, c):
     """f_L(l) = exp(c·|(l − 1)/w|³) (reference §2.2)."""
     x = abs((l_norm - 1.0) / width)
     return math.exp(c * x * x * x)
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def parallel_force_factor(l_norm, width):
     """f_PE(l) = ((l − 1)/w)² for l > 1 (reference §2.2)."""
     if l_norm > 1.0:
@@ -39,7 +37,7 @@ def parallel_force_factor(l_norm, width):
     return 0.0
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def buffer_force_factor(l_norm, width):
     """f_BE(l) = ((l − (1 − w))/(w/2))² for l < 1 − w (reference §2.2)."""
     l_min = 1.0 - width
@@ -49,7 +47,7 @@ def buffer_force_factor(l_norm, width):
     return 0.0
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def inverse_force_velocity(f_v, k_curv, n_ecc):
     """Normalised CE velocity v̄ = v_CE/(v_max·l_opt) from f_v (reference §2.2, SL branches).
 
@@ -64,7 +62,7 @@ def inverse_force_velocity(f_v, k_curv, n_ecc):
     return 1.0 + 0.01 * (f_v - n_ecc)
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def mtu_length_change(phi, phi_max, phi_ref, r0, rho, is_hip):
     """Δ = ρ·r0·[sin(φ − φ_max) − sin(φ_ref − φ_max)] (knee, ankle); ρ·r0·(φ − φ_ref) (hip), §2.4."""
     if is_hip:
@@ -72,7 +70,7 @@ def mtu_length_change(phi, phi_max, phi_ref, r0, rho, is_hip):
     return rho * r0 * (math.sin(phi - phi_max) - math.sin(phi_ref - phi_max))
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def moment_arm(phi, phi_max, r0, is_hip):
     """r(φ) = r0·cos(φ − φ_max) (knee, ankle); r0 (hip), reference §2.5."""
     if is_hip:
@@ -80,7 +78,7 @@ def moment_arm(phi, phi_max, r0, is_hip):
     return r0 * math.cos(phi - phi_max)
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def leg_mtu_geometry(phi_leg, C, out_l_mtu, out_arm):
     """MTU lengths (m) and moment arms (m, (7, 3)) of one leg's muscles, reference §2.4-2.5.
 
@@ -115,7 +113,7 @@ def leg_mtu_lengths(phi_leg, C, out_l_mtu):
     leg_mtu_geometry(phi_leg, C, out_l_mtu, arm)
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def muscle_force_and_velocity(l_ce, l_mtu, activation, m, C):
     """Tendon force F_MTU (N) and CE velocity dl_CE/dt (m/s) of muscle ``m`` (0..6)."""
     l_slack = C.l_slack[m]
@@ -130,7 +128,7 @@ def muscle_force_and_velocity(l_ce, l_mtu, activation, m, C):
     return C.f_max[m] * f_se, v_norm * C.v_max[m] * l_opt
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def leg_muscle_torques(arm, forces, C, out_torque):
     """Joint torques (N·m, φ-frame: + increases φ) of one leg's muscles, reference §2.6.
 
@@ -143,7 +141,7 @@ def leg_muscle_torques(arm, forces, C, out_torque):
         out_torque[j] = acc
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def soft_limit_torque(phi, phi_rate, lower, upper, stiffness, max_rate):
     """Joint soft-limit torque (N·m, φ-frame), reference §1.4; NaN bound = no limit on that side."""
     torque = 0.0

@@ -7,12 +7,12 @@ usual approximation (the normal tilts by the slope angle; < 2 % of the vertical 
 
 import math
 
-from .compiled import core_function
+import numba
 
 TERRAIN_FLAT, TERRAIN_STEP, TERRAIN_SLOPE = 0, 1, 2
 
 
-@core_function
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def ground_height_at(x_m, kind, start_x_m, step_height_m, slope_rad):
     """Ground height (m) at horizontal position ``x_m``."""
     if kind == TERRAIN_STEP:
