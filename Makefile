@@ -74,7 +74,7 @@ $(STAMPS)/editable: $(EDITABLE_DEPS) $(STAMPS)/requirements
 	@test -x $(VENV)/bin/geyer-sim || { echo "setup: $(VENV)/bin/geyer-sim missing after install" >&2; exit 1; }
 	@mkdir -p $(STAMPS) && touch $@
 
-# Compiles the numba kernels once (≈ 45 s) so that the first run starts at once; the cache
+# Compiles the numba kernels of both integrators once (≈ 1 min) so that the first run starts at once; the cache
 # lives next to the sources and is refreshed whenever the model changes.
 MODEL_SOURCES := $(wildcard $(ROOT)/src/geyer_sim/geyer_sim/model/*.py)
 $(STAMPS)/jit: $(MODEL_SOURCES) $(STAMPS)/editable

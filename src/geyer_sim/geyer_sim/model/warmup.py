@@ -11,7 +11,7 @@ import time
 
 #: Wall time of a cold compile of one integrator's kernels on the 2-core development
 #: machine under load (docs/model_notes.md, "Start-up and memory"); for the log line only.
-COLD_COMPILE_ESTIMATE_S = 45.0
+COLD_COMPILE_ESTIMATE_S = 60.0
 
 
 def _entry_points(integrator: str) -> list:
