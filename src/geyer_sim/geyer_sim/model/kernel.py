@@ -16,6 +16,7 @@ import numba
 import numpy as np
 
 from .body import copy_vector, foot_point_state
+from .compiled import core_function
 from .contact import update_contact_mode
 from .dynamics import derivatives, ground_height, muscle_state
 from .integrator import rk4_step, ros2w_step, ros2w_step_ramp
@@ -60,9 +61,11 @@ from .state import (
 
 # LOOP_INLINING: the loops' wrappers are inlined (numba IR) into the one entry point of each
 # integrator (context.advance_adaptive / advance_fixed); the loops themselves are compiled
-# separately, without reference counting (LOOP_NO_NRT). Every separately compiled
-# caller re-optimizes, at LLVM level, the whole module of its callees linked into it; one
-# level fewer of such callers cut ≈ 20 s of a cold compile (docs/model_notes.md).
+# separately, without reference counting (LOOP_NO_NRT). Every separately compiled function
+# re-optimizes, at LLVM level, the whole module of its callees linked into it and emits its
+# machine code again (≈ 1-3 s per level that holds ``derivatives``), so the levels that hold
+# it are few: derivatives, ros2w_step_ramp, observe, the loop, the entry point
+# (docs/model_notes.md, "Start-up and memory"; ``compiled.py`` for the small functions).
 FALL_NONE, FALL_NON_FINITE, FALL_HIP_HEIGHT, FALL_ANKLE, FALL_KNEE, FALL_HIP = range(6)
 FALL_CAUSES = ("", "non_finite_state", "hip_height", "ankle_angle", "knee_angle", "hip_angle")
 
@@ -95,7 +98,7 @@ R_DEV_DEFLECTION = R_DEV_RATE + 6  # 6 interface deflection θ_a − φ
 N_COLUMNS = R_DEV_DEFLECTION + 6
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def sample_signals(y, z, C, W, out_sig):
     """Sensor signals of reference §3.1 at the current state (W holds fresh muscle_state)."""
     for leg in range(2):
@@ -119,7 +122,7 @@ def sample_signals(y, z, C, W, out_sig):
     out_sig[SIG_THETA_RATE] = -y[IQD + IA_HAT]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def signal_lag(sig, C):
     k = sig % N_SIG_PER_LEG if sig < 2 * N_SIG_PER_LEG else SIG_LOAD
     if k <= SIG_LAMBDA_TA:
@@ -143,7 +146,7 @@ def update_contacts(y, z, C, W):
             )
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def fall_cause(y, C, W):
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
@@ -177,7 +180,7 @@ def ce_force_and_fl(y, C, W, out_fce, out_fl, out_lnorm):
         out_lnorm[i] = l_norm
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
+@numba.njit(cache=True, inline="always", error_model="numpy")  # numba IR: inside ``observe``
 def write_row(y, z, assist_phi, t, met_power, C, W, scratch, row):
     """The record row of state y at time t into ``row``; ``scratch`` (ny,) receives ẏ (unused).
 
@@ -220,7 +223,7 @@ def write_row(y, z, assist_phi, t, met_power, C, W, scratch, row):
             row[R_ASSIST + j] = W.dev_delivered[j]
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def neural_tick(y, z, buf, delayed, tick, C, W, sig):
     """Sample sensors into the delay line, read it, update memories and the held stimulation."""
     L = C.buf_len
@@ -236,7 +239,7 @@ def neural_tick(y, z, buf, delayed, tick, C, W, sig):
     leg_stimulation(delayed, z, 1, C, z[Z_STIM : Z_STIM + 14])
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def modes_differ(z_a, z_b):
     """True if a contact or stick/slip flag differs (anchors may move without an event)."""
     for i in range(ZC_CONTACT, ZC_ANCHOR):
@@ -289,7 +292,7 @@ def _loop_scratch(work, ny, nz):
             work[N_SIGNALS + 28 : o], work[o : o + ny], work[o + _MAX_NY : o + _MAX_NY + nz])
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
+@core_function(inline=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
     record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, work,
@@ -351,7 +354,7 @@ def _ticks_adaptive_loop(
     return n_ticks, n_rows, FALL_NONE
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@core_function
 def stimulation_of_next_tick(buf, tick, C, z, z_scratch, delayed_next, stim_next):
     """The stimulation tick ``tick`` + 1 will compute, computed now into ``stim_next``.
 
@@ -368,7 +371,7 @@ def stimulation_of_next_tick(buf, tick, C, z, z_scratch, delayed_next, stim_next
     leg_stimulation(delayed_next, z_scratch, 1, C, stim_next)
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
+@core_function(inline=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_foh_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
     record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power, work,
@@ -453,7 +456,7 @@ def _ticks_adaptive_foh_loop(
     return n_ticks, n_rows, FALL_NONE
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)  # see LOOP_NO_NRT
+@core_function(inline=False)  # see LOOP_NO_NRT
 def _steps_loop(
     y, z, buf, delayed, counters, C, W, S, assist_phi, n_steps, met, energy_j,
     record_every, rows, stance_delayed_out, power, work,
