@@ -26,7 +26,8 @@ within 0.01, first five events within 5 ms, over 30 s):
 
 Prints one row per run: CPU real-time factor, accepted/rejected steps and Jacobian refreshes
 per simulated second, and the contract's figures against the reference; the core's
-``ros2w_foh`` at the same tick and tolerance 1e-3 is the first row. Results and what they
+the default integrator and the core's ``ros2w_foh`` at the same tick and tolerance 1e-3 are the first rows
+(``--device``: the walker wearing a shipped device, unpowered). Results and what they
 mean: docs/model_notes.md, "Core speed". An experiment, not a test; nothing here is used by
 the model.
 """
@@ -42,8 +43,9 @@ import numpy as np
 from bench_walk import REFERENCE, first_events_s
 from geyer_sim.analysis.gait import summarise
 from geyer_sim.model.body import copy_vector
+from geyer_sim.model.device import load_device
 from geyer_sim.model.dynamics import derivatives, muscle_state
-from geyer_sim.model.integrator import ROS2_GAMMA, lu_factor, lu_solve
+from geyer_sim.model.integrator import ROS2_GAMMA, _solve_pair, lu_factor, lu_solve
 from geyer_sim.model.kernel import (
     FALL_NON_FINITE,
     FALL_NONE,
@@ -63,16 +65,22 @@ from geyer_sim.model.parameters import load_parameters
 from geyer_sim.model.simulation import Simulation
 from geyer_sim.model.state import (
     IACT,
+    ID_ANGLE,
+    ID_ANGLE_RATE,
+    ID_TORQUE,
+    ID_TORQUE_RATE,
     ILCE,
     IQD,
     N_SIG_PER_LEG,
     N_SIGNALS,
     NQ,
+    NY,
     SIG_STANCE,
     Z_STIM,
     ZC_CONTACT,
     ZC_STICK,
 )
+from geyer_sim.model.stiff_jacobian import device_blocks
 
 DEFAULT_RUNS = ("ros2:1e-3", "ros2:3e-4", "ros2:1e-5", "ros34pw2:1e-3", "ros34pw2:1e-4", "ros34pw2:3e-5",
                 "ros34pw2:1e-5")
@@ -277,8 +285,12 @@ def _coupled_solve(r, g, B, J, ce_gain, tmp, out):
         for j in range(NQ):
             s += g * J[ILCE + m, j] * out[j]
         out[ILCE + m] = ce_gain[m] * s
-    for i in range(IACT, r.shape[0]):
+    for i in range(IACT, NY):
         out[i] = r[i]
+    if r.shape[0] > NY:  # a device: its actuators' exact 2×2 blocks, as integrator._w_solve
+        for j in range(6):
+            _solve_pair(r, ID_TORQUE + j, ID_TORQUE_RATE + j, B.dev_ab[0, j, 0], B.dev_ab[0, j, 1], g, out)
+            _solve_pair(r, ID_ANGLE + j, ID_ANGLE_RATE + j, B.dev_ab[1, j, 0], B.dev_ab[1, j, 1], g, out)
 
 
 @numba.njit(error_model="numpy", _nrt=False)
@@ -313,6 +325,8 @@ def _w_step(y, z, stim_tick, stim_next, t0, T, assist_phi, h, C, W, B, y_out, to
         lu_factor(A_full, piv_full)
     elif full == 2:
         _coupled_matrix(g, B, J, B.ce_diag)
+        if n > NY:
+            device_blocks(y, C, B.dev_ab)
     else:
         for i in range(NQ):
             for j in range(NQ):
@@ -470,10 +484,11 @@ def _advance(ctx, n_ticks, rows, extra, jac, U, tab_g, tab_a, tab_c, tab_m, tab_
 
 def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian_age: int, max_norm: bool = False,
                           kinds: int = 0, caps: int = 0, cap_s: float = 2.5e-4, window_s: float = 0.03,
-                          jacobian: str = "mechanics"):
+                          jacobian: str = "mechanics", device=None):
     """A ``Simulation`` (ros2w_foh settings) whose loop is the experiment's; returns (sim, jac)."""
     sim = Simulation(load_parameters(overrides={
-        "integration.integrator": "ros2w_foh", "integration.dt_s": tick_s, "integration.tolerance": tolerance}))
+        "integration.integrator": "ros2w_foh", "integration.dt_s": tick_s, "integration.tolerance": tolerance}),
+        device=device)
     (g, a, c, m, e, t), embedded_order = METHODS[method]
     extra, jac, U = np.zeros(400), np.array([0.0, float(jacobian_age), 0.0, 0.0]), np.zeros((len(m), 100))
     opts = np.array([float(max_norm), float(kinds), float(caps), cap_s, window_s, float(JACOBIANS.index(jacobian))])
@@ -515,6 +530,8 @@ def main() -> None:
                         help="gait phases in which the step is at most --cap-step")
     parser.add_argument("--cap-step", type=float, default=2.5e-4, help="s")
     parser.add_argument("--cap-window", type=float, default=0.03, help="s, for after_mode_change")
+    parser.add_argument("--device", help="a shipped device file (unpowered: no controller), e.g. ankle_emulator; "
+                                             "only with --jacobian mechanics_ce (the others have no device blocks)")
     parser.add_argument("--jacobian", choices=JACOBIANS, default="mechanics",
                         help="W from finite differences: the mechanics rows (q̈ by q, q̇) and the CE diagonal; "
                              "the whole state (one dense solve per stage); or mechanics_ce, the q̈ and l̇_CE rows by "
@@ -523,13 +540,21 @@ def main() -> None:
     for name, (tableau, embedded) in METHODS.items():
         print(f"{name}: local error order on y' = λy {local_error_order(tableau):.2f} (expected "
               f"{ {'ros2': 3, 'ros34pw2': 4}[name]})")
-    ref, _, _, _ = timed_walk(Simulation(load_parameters(overrides=REFERENCE)), args.duration)
+    if args.device and args.jacobian != "mechanics_ce":
+        parser.error("--device: only with --jacobian mechanics_ce")
+    device = load_device(args.device) if args.device else None
+    ref, _, _, _ = timed_walk(Simulation(load_parameters(overrides=REFERENCE), device=device), args.duration)
     s_ref, ev_ref = summarise(ref), np.array(first_events_s(ref))
     print(f"| run | x real time (CPU) | accepted steps/s (rejected: error, event) | W refreshes/s | speed % | "
           f"stride % | stance | events ms | contract |  ({args.duration:g} s walks, tick {args.tick * 1e3:g} ms)")
     print("|---|---|---|---|---|---|---|---|---|")
-    core = Simulation(load_parameters(overrides={"integration.integrator": "ros2w_foh", "integration.dt_s": args.tick}))
-    walks = [("core ros2w_foh, model W:1e-3", core, None)]
+    default = Simulation(load_parameters(), device=device)  # with an ankle device: its actuated-ankle settings
+    foh = Simulation(load_parameters(overrides={"integration.integrator": "ros2w_foh", "integration.dt_s": args.tick}),
+                     device=device)
+    default_name = (f"core default ros2w (tick {default.params.dt_s * 1e3:g} ms), model W:"
+                    f"{default.params['integration.tolerance']:g}")
+    walks = [(default_name, default, None),
+             ("core ros2w_foh, model W:1e-3", foh, None)]
     kinds = sum(KINKS[k] for k in set(args.locate))
     caps = sum(CAPS[k] for k in set(args.cap))
     for run in args.runs:
@@ -538,7 +563,7 @@ def main() -> None:
             parser.error(f"--runs: method {method!r} is not one of {sorted(METHODS)}")
         walks.append((f"{method}, FD W:{tol}", *experiment_simulation(method, float(tol), args.tick, args.jacobian_age,
                                                                       args.max_norm, kinds, caps, args.cap_step,
-                                                                      args.cap_window, args.jacobian)))
+                                                                      args.cap_window, args.jacobian, device)))
     d = args.duration
     for name, sim, jac in walks:
         result, cpu, steps, refreshes = timed_walk(sim, d, jac)
