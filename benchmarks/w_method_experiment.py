@@ -27,7 +27,7 @@ within 0.01, first five events within 5 ms, over 30 s):
 Prints one row per run: CPU real-time factor, accepted/rejected steps and Jacobian refreshes
 per simulated second, and the contract's figures against the reference; the core's
 the default integrator and the core's ``ros2w_foh`` at the same tick and tolerance 1e-3 are the first rows
-(``--device``: the walker wearing a shipped device, unpowered). Results and what they
+(``--device``: the walker wearing a shipped device, unpowered or driven by ``--controller``). Results and what they
 mean: docs/model_notes.md, "Core speed". An experiment, not a test; nothing here is used by
 the model.
 """
@@ -40,6 +40,7 @@ import time
 
 import numba
 import numpy as np
+from assist_controllers.lib import as_assist_hook, get_controller_class
 from bench_walk import REFERENCE, first_events_s
 from geyer_sim.analysis.gait import summarise
 from geyer_sim.model.body import copy_vector
@@ -503,14 +504,17 @@ def experiment_simulation(method: str, tolerance: float, tick_s: float, jacobian
     return sim, jac
 
 
-def timed_walk(sim: Simulation, duration_s: float, jac: np.ndarray | None = None):
+def timed_walk(sim: Simulation, duration_s: float, jac: np.ndarray | None = None, controller: str | None = None):
+    """One walk from the initial state (with a fresh ``controller`` of the built-in ones):
+    (result, CPU s, step counts, W refreshes)."""
+    assist = None if controller is None else as_assist_hook(get_controller_class(controller)({}))
     sim.run(0.01)  # compile outside the timing
     sim.reset()
     if jac is not None:
         jac[0], jac[2], jac[3] = 0.0, 0.0, 0.0
     steps0 = sim.step_stats.copy()
     cpu0 = time.process_time()
-    result = sim.run(duration_s)
+    result = sim.run(duration_s) if assist is None else sim.run(duration_s, assist=assist, control_period_s=1e-3)
     cpu = time.process_time() - cpu0
     return result, cpu, sim.step_stats - steps0, 0.0 if jac is None else jac[2]
 
@@ -530,8 +534,9 @@ def main() -> None:
                         help="gait phases in which the step is at most --cap-step")
     parser.add_argument("--cap-step", type=float, default=2.5e-4, help="s")
     parser.add_argument("--cap-window", type=float, default=0.03, help="s, for after_mode_change")
-    parser.add_argument("--device", help="a shipped device file (unpowered: no controller), e.g. ankle_emulator; "
+    parser.add_argument("--device", help="a shipped device file (unpowered without --controller), e.g. ankle_emulator; "
                                              "only with --jacobian mechanics_ce (the others have no device blocks)")
+    parser.add_argument("--controller", help="a built-in controller driving the device (e.g. time_profile)")
     parser.add_argument("--jacobian", choices=JACOBIANS, default="mechanics",
                         help="W from finite differences: the mechanics rows (q̈ by q, q̇) and the CE diagonal; "
                              "the whole state (one dense solve per stage); or mechanics_ce, the q̈ and l̇_CE rows by "
@@ -543,7 +548,8 @@ def main() -> None:
     if args.device and args.jacobian != "mechanics_ce":
         parser.error("--device: only with --jacobian mechanics_ce")
     device = load_device(args.device) if args.device else None
-    ref, _, _, _ = timed_walk(Simulation(load_parameters(overrides=REFERENCE), device=device), args.duration)
+    ref, _, _, _ = timed_walk(Simulation(load_parameters(overrides=REFERENCE), device=device), args.duration,
+                              controller=args.controller)
     s_ref, ev_ref = summarise(ref), np.array(first_events_s(ref))
     print(f"| run | x real time (CPU) | accepted steps/s (rejected: error, event) | W refreshes/s | speed % | "
           f"stride % | stance | events ms | contract |  ({args.duration:g} s walks, tick {args.tick * 1e3:g} ms)")
@@ -566,7 +572,7 @@ def main() -> None:
                                                                       args.cap_window, args.jacobian, device)))
     d = args.duration
     for name, sim, jac in walks:
-        result, cpu, steps, refreshes = timed_walk(sim, d, jac)
+        result, cpu, steps, refreshes = timed_walk(sim, d, jac, args.controller)
         s = summarise(result)
         head = f"| {name.replace(':', ', tol ')} | {d / cpu:.1f} | {steps[0] / d:.0f} ({steps[1] / d:.0f}, {steps[2] / d:.0f}) | {refreshes / d:.0f}"
         if s["fell"]:
