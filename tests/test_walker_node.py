@@ -171,14 +171,21 @@ def test_constant_hip_assistance_changes_the_trajectory_and_times_out(walker):
         time.sleep(0.02)
         status = probe.latest_status()
     assert "const" in status.active_sources
-    t_stop = status.sim_time
-    later = probe.wait_sim_time(t_stop + 0.3)
-    assert "const" not in later.active_sources  # silent > assist_timeout: contributes zero
+    t_last_send = time.monotonic()
+    # the walker's sim time after the last send, from a status received one status period
+    # (0.1 s) after it: published after the send (a lagging probe thread only makes it later).
+    # A status's own sim time can lag the walker by a period plus the probe's delay, which
+    # left too little margin on a slow run (CI: 'const' still active 0.3 s after t_stop)
+    after = probe.wait_for(lambda: probe.status_received_after(t_last_send + 0.1), 10.0, "a status after the last send")
+    later = probe.wait_sim_time(after.sim_time + 0.2)
+    assert "const" not in later.active_sources  # silent > assist_timeout (0.1 s): contributes zero
 
 
 @pytest.mark.ros
 def test_pause_resume_and_fall_hold_then_reset(walker):
     procs, proc, probe = walker
+    assert probe.call("reset").success  # upright from t = 0, whatever the test before left
+    probe.wait_for(lambda: (s := probe.latest_status()) and not s.fallen and s.sim_time < 0.2, 20.0, "reset")
     assert probe.call("pause").success
     time.sleep(0.3)
     paused = probe.wait_for(lambda: (s := probe.latest_status()) and s.paused and s, 10.0, "paused")

@@ -142,6 +142,11 @@ class Probe:
         with self.lock:
             return list(self.msgs[name])
 
+    def status_received_after(self, t_monotonic: float):
+        """The first status message received at ``time.monotonic()`` ≥ ``t_monotonic``, or None."""
+        with self.lock:
+            return next((m for t, m in zip(self.received_s["status"], self.msgs["status"]) if t >= t_monotonic), None)
+
     def latest_status(self):
         status = self.get("status")
         return status[-1] if status else None
