@@ -54,6 +54,17 @@ def timed(sim: Simulation, duration_s: float):
     return result, time.process_time() - cpu0, sim.step_stats - steps0
 
 
+def contract_deviation(result, summary: dict, ref_summary: dict, ref_events_s: np.ndarray):
+    """The accuracy contract's figures of a walk against the reference: (speed %, stride %,
+    stance fraction, first five events ms, whether all four are within 2 %, 2 %, 0.01, 5 ms)."""
+    d_speed = (summary["mean_speed_mps"] / ref_summary["mean_speed_mps"] - 1) * 100
+    d_stride = (summary["stride_time_s"] / ref_summary["stride_time_s"] - 1) * 100
+    d_stance = max(abs(summary["stance_fraction"][k] - ref_summary["stance_fraction"][k]) for k in ("left", "right"))
+    d_ev = np.abs(np.array(first_events_s(result)) - ref_events_s).max() * 1e3
+    ok = abs(d_speed) <= 2 and abs(d_stride) <= 2 and d_stance <= 0.01 and d_ev <= 5
+    return d_speed, d_stride, d_stance, d_ev, ok
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=30.0)
@@ -84,11 +95,7 @@ def main() -> None:
             print(f"| {name} | {args.duration / cpu:.1f} | {cpu / args.duration:.3f} | | fell at "
                   f"{result.fall_time_s:.1f} s | | | | no |")
             continue
-        d_speed = (s["mean_speed_mps"] / s_ref["mean_speed_mps"] - 1) * 100
-        d_stride = (s["stride_time_s"] / s_ref["stride_time_s"] - 1) * 100
-        d_stance = max(abs(s["stance_fraction"][k] - s_ref["stance_fraction"][k]) for k in ("left", "right"))
-        d_ev = np.abs(np.array(first_events_s(result)) - ev_ref).max() * 1e3
-        ok = abs(d_speed) <= 2 and abs(d_stride) <= 2 and d_stance <= 0.01 and d_ev <= 5
+        d_speed, d_stride, d_stance, d_ev, ok = contract_deviation(result, s, s_ref, ev_ref)
         step_text = "" if not steps[0] else (
             f"{steps[0] / args.duration:.0f} ({steps[1] / args.duration:.0f}, {steps[2] / args.duration:.0f})")
         print(f"| {name} | {args.duration / cpu:.1f} | {cpu / args.duration:.3f} | {step_text} | {d_speed:+.2f} | "

@@ -82,6 +82,7 @@ from geyer_sim.model.state import (
     ZC_STICK,
 )
 from geyer_sim.model.stiff_jacobian import device_blocks
+from integrator_table import contract_deviation
 
 DEFAULT_RUNS = ("ros2:1e-3", "ros2:3e-4", "ros2:1e-5", "ros34pw2:1e-3", "ros34pw2:1e-4", "ros34pw2:3e-5",
                 "ros34pw2:1e-5")
@@ -578,11 +579,7 @@ def main() -> None:
         if s["fell"]:
             print(f"{head} | fell at {result.fall_time_s:.2f} s | | | | no |", flush=True)
             continue
-        d_speed = (s["mean_speed_mps"] / s_ref["mean_speed_mps"] - 1) * 100
-        d_stride = (s["stride_time_s"] / s_ref["stride_time_s"] - 1) * 100
-        d_stance = max(abs(s["stance_fraction"][k] - s_ref["stance_fraction"][k]) for k in ("left", "right"))
-        d_ev = np.abs(np.array(first_events_s(result)) - ev_ref).max() * 1e3
-        ok = abs(d_speed) <= 2 and abs(d_stride) <= 2 and d_stance <= 0.01 and d_ev <= 5
+        d_speed, d_stride, d_stance, d_ev, ok = contract_deviation(result, s, s_ref, ev_ref)
         print(f"{head} | {d_speed:+.2f} | {d_stride:+.2f} | {d_stance:.4f} | {d_ev:.1f} | {'yes' if ok else 'no'} |",
               flush=True)
 
