@@ -23,6 +23,11 @@ today's is what ``--baseline`` checks); speed and stride within 2 %,
 stance within 0.01, first five events within 5 ms of the reference. Issue 10: cold start
 ≤ 20 s, warm start ≤ 1.5 s. ``--startup-only`` measures the start-up alone. A benchmark,
 not a test.
+
+``--candidate KEY=VALUE ...``: a candidate default (parameter overrides, e.g.
+``integration.jacobian=coupled integration.dt_s=5e-4``) against today's default in this tree,
+each walk in a fresh process, interleaved; prints the ratio and the candidate's accuracy
+against the reference.
 """
 
 from __future__ import annotations
@@ -79,6 +84,28 @@ def walk_in_process(src: str | None, overrides: dict, duration_s: float, numba_o
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def compare_candidate(candidate: dict, duration_s: float, rounds: int) -> None:
+    """The candidate setting against the default, both in this tree, interleaved fresh processes."""
+    walk_in_process(None, candidate, 0.01)
+    new, old = [], []
+    for _ in range(rounds):
+        new.append(walk_in_process(None, candidate, duration_s))
+        old.append(walk_in_process(None, {}, duration_s))
+    rtf_new = sorted(duration_s / w["cpu_s"] for w in new)[rounds // 2]
+    rtf_old = sorted(duration_s / w["cpu_s"] for w in old)[rounds // 2]
+    print(f"candidate {candidate} {duration_s:g} s walk, median of {rounds} interleaved fresh processes: "
+          f"{rtf_new:.1f}x real time (CPU), default {rtf_old:.1f}x -> ratio {rtf_new / rtf_old:.2f} "
+          f"(target {TARGET_SPEEDUP:g}); steps {new[0]['steps']}, default {old[0]['steps']}")
+    ours, ref = (Simulation(load_parameters(overrides=o)).run(duration_s) for o in (candidate, REFERENCE))
+    s_ours, s_ref = summarise(ours), summarise(ref)
+    d_speed = (s_ours["mean_speed_mps"] / s_ref["mean_speed_mps"] - 1) * 100
+    d_stride = (s_ours["stride_time_s"] / s_ref["stride_time_s"] - 1) * 100
+    d_stance = max(abs(s_ours["stance_fraction"][k] - s_ref["stance_fraction"][k]) for k in ("left", "right"))
+    d_events_ms = np.abs(np.array(first_events_s(ours)) - np.array(first_events_s(ref))).max() * 1e3
+    print(f"candidate vs reference: fell={s_ours['fell']} speed {d_speed:+.2f} % (limit 2), stride {d_stride:+.2f} % "
+          f"(limit 2), stance {d_stance:.4f} (limit 0.01), first five events max {d_events_ms:.1f} ms (limit 5)")
+
+
 def compare_with_baseline(src: str, duration_s: float, rounds: int, overrides: dict,
                           numba_opt: str | None = None) -> None:
     walk_in_process(src, overrides, 0.01, numba_opt)  # compile the baseline into its cache first
@@ -127,7 +154,14 @@ def main() -> None:
     parser.add_argument("--baseline", metavar="SRC", help="source tree to compare the default with")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--baseline-numba-opt", choices=("0", "1", "2", "3"), help="NUMBA_OPT of the baseline")
+    parser.add_argument("--candidate", nargs="+", metavar="KEY=VALUE", help="a candidate default's overrides")
     args = parser.parse_args()
+    if args.candidate:
+        from geyer_sim.model.parameters import parse_value
+
+        candidate = {k: parse_value(v) for k, v in (a.split("=", 1) for a in args.candidate)}
+        compare_candidate(candidate, args.duration, args.rounds)
+        return
     if args.baseline:
         compare_with_baseline(args.baseline, args.duration, args.rounds, {}, args.baseline_numba_opt)
         return

@@ -8,7 +8,7 @@ accuracy contract: speed and stride time (limit 2 %), stance fraction (0.01), th
 gait events (5 ms). ``contract`` says whether a setting meets all four; ``fell`` whether it
 walked the whole time. Prints a Markdown table (docs/model_notes.md, "Core speed").
 
-    nice -n 12 .venv/bin/python benchmarks/integrator_table.py [--duration 30] [--rounds 2]
+    nice -n 12 .venv/bin/python benchmarks/integrator_table.py [--duration 30] [--rounds 2] [--only TEXT ...]
 
 ``--rounds``: each setting's walk is timed that many times, interleaved over the settings,
 and the fastest CPU time is kept (the load of a shared machine only ever slows a walk down).
@@ -28,6 +28,7 @@ from geyer_sim.model.simulation import Simulation
 
 RK4 = {"integration.integrator": "rk4"}
 FOH = {"integration.integrator": "ros2w_foh"}
+COUPLED = {"integration.jacobian": "coupled"}
 SETTINGS = {
     "rk4, dt 25 us (reference)": REFERENCE,
     "rk4, dt 50 us": {**RK4, "integration.dt_s": 5e-5},
@@ -42,6 +43,14 @@ SETTINGS = {
     "ros2w_foh, tick 1 ms, tol 5e-4": {**FOH, "integration.dt_s": 1e-3, "integration.tolerance": 5e-4},
     "ros2w_foh, tick 1 ms, tol 1e-3": {**FOH, "integration.dt_s": 1e-3},
     "ros2w_foh, tick 1 ms, tol 2e-3": {**FOH, "integration.dt_s": 1e-3, "integration.tolerance": 2e-3},
+    # W with the tendons' and contacts' coupling (integration.jacobian: coupled)
+    "ros2w, tick 0.25 ms, tol 1e-3, W coupled": {**COUPLED},
+    "ros2w, tick 0.5 ms, tol 1e-3, W coupled": {**COUPLED, "integration.dt_s": 5e-4},
+    "ros2w_foh, tick 0.5 ms, tol 5e-4, W coupled": {**FOH, **COUPLED, "integration.dt_s": 5e-4, "integration.tolerance": 5e-4},
+    "ros2w_foh, tick 0.5 ms, tol 1e-3, W coupled": {**FOH, **COUPLED, "integration.dt_s": 5e-4},
+    "ros2w_foh, tick 0.5 ms, tol 2e-3, W coupled": {**FOH, **COUPLED, "integration.dt_s": 5e-4, "integration.tolerance": 2e-3},
+    "ros2w_foh, tick 1 ms, tol 5e-4, W coupled": {**FOH, **COUPLED, "integration.dt_s": 1e-3, "integration.tolerance": 5e-4},
+    "ros2w_foh, tick 1 ms, tol 1e-3, W coupled": {**FOH, **COUPLED, "integration.dt_s": 1e-3},
 }
 
 
@@ -69,26 +78,31 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=30.0)
     parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument("--only", nargs="+", default=None, metavar="TEXT",
+                        help="only the settings whose name contains one of these (the reference always)")
     args = parser.parse_args()
 
+    reference = next(iter(SETTINGS))
+    chosen = {name: o for name, o in SETTINGS.items()
+              if name == reference or args.only is None or any(t in name for t in args.only)}
     sims = {}
-    for name, overrides in SETTINGS.items():
+    for name, overrides in chosen.items():
         sims[name] = Simulation(load_parameters(overrides=overrides))
         sims[name].run(0.01)  # compile or load outside the timing
-    best_cpu = dict.fromkeys(SETTINGS, float("inf"))
+    best_cpu = dict.fromkeys(chosen, float("inf"))
     results = {}
     for _ in range(args.rounds):
         for name, sim in sims.items():
             result, cpu, steps = timed(sim, args.duration)
             best_cpu[name] = min(best_cpu[name], cpu)
             results[name] = (result, summarise(result), steps)
-    ref, s_ref, _ = results[next(iter(SETTINGS))]
+    ref, s_ref, _ = results[reference]
     ev_ref = np.array(first_events_s(ref))
 
     print(f"| setting | x real time (CPU) | CPU s per sim s | steps/s (rejected err, event) | speed % | "
           f"stride % | stance | events ms | contract |  ({args.duration:g} s walks, best of {args.rounds})")
     print("|---|---|---|---|---|---|---|---|---|")
-    for name in SETTINGS:
+    for name in chosen:
         result, s, steps = results[name]
         cpu = best_cpu[name]
         if s["fell"] or not result.events.heel_strike_s[1][1:]:

@@ -95,7 +95,7 @@ def _time_part_loop(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, ro
             lu_factor(B.A, B.piv)
             acc += B.A[NQ - 1, NQ - 1]
         elif part == 6:
-            _w_solve(B.f, h, B, B.k1)
+            _w_solve(B.f, h, B, C, B.k1)
             acc += B.k1[NQ]
         elif part == 7:
             acc += ros2w_step(y, z, stim, assist, h, C, W, B, y_out, 1e-3, 1e-3)

@@ -40,7 +40,7 @@ _FIELDS = (
     # terrain
     "terrain_kind terrain_x0 terrain_h terrain_slope "
     # integration
-    "dt neural_every met_every lag_long lag_mid lag_short buf_len "
+    "dt neural_every met_every lag_long lag_mid lag_short buf_len w_coupled "
     # device (device.py): dev_on 0 = the ideal device; (6,) arrays in φ order per joint
     "dev_on dev_active dev_omega dev_zeta dev_tau_max dev_rate_max dev_fc dev_fv dev_v_eps "
     "dev_inertia dev_k dev_d"
@@ -296,5 +296,6 @@ def build_constants(
         lag_mid=lag_mid,
         lag_short=lag_short,
         buf_len=max(lag_long, lag_mid, lag_short) + 1,
+        w_coupled=1.0 if p["integration.jacobian"] == "coupled" else 0.0,
         **_device_arrays(device),
     )

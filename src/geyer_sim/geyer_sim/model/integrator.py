@@ -25,7 +25,14 @@ from .state import (
     NQ,
     NY,
 )
-from .stiff_jacobian import device_blocks, stiff_jacobian
+from .stiff_jacobian import (
+    add_joint_block,
+    contact_geometry_jacobian,
+    device_blocks,
+    joint_indices,
+    muscle_tendon_jacobian,
+    stiff_jacobian,
+)
 
 INTEGRATOR_CODES = {"rk4": 0, "ros2w": 1, "ros2w_foh": 2}
 
@@ -69,7 +76,20 @@ def rk4_step(y, z, stim, assist_phi, dt, C, W, S):
 # interface coupling to the joint is in K and D (``stiff_jacobian``).
 ROS2_GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
 
-WBuffers = namedtuple("WBuffers", "k1 k2 y_stage f K D ce_diag A A_rhs Mn r err_scale piv kv dev_ab")
+# With ``integration.jacobian: coupled`` (C.w_coupled 1) W also carries the contacts' geometric
+# terms (in K) and the muscle-tendon units (``stiff_jacobian``): K gets the joints' stiffness
+# through the tendons, and the CE rows their coupling with the joints, dl_CE/dt by q through
+# l_MTU (G_m = g_m·b_mᵀ, g_m = ∂v_m/∂l_MTU) and q̈ by l_CE through the tendon force
+# (C_m = −k_m·a_m). The CE block Λ = diag(1 − γh·d_m) is diagonal, so it is eliminated and each
+# stage stays one NQ×NQ solve (Schur complement; per leg in joint space, ``_muscle_tendon_block``):
+#   (M − γhD − γ²h²K + γ³h³·Σ_m k_m·g_m/Λ_m·a_m·b_mᵀ)·k_v
+#       = M·r_v + γh·K·r_q − γh·Σ_m k_m·a_m·(r_c,m + γh·g_m·b_m·Δφ(r_q))/Λ_m,
+#   k_c,m = (r_c,m + γh·g_m·b_m·Δφ(k_q))/Λ_m.
+WBuffers = namedtuple(
+    "WBuffers",
+    "k1 k2 y_stage f K D ce_diag A A_rhs Mn r err_scale piv kv dev_ab "
+    "arm_force arm_length k_tendon dv_dl_mtu kphi",
+)
 
 
 def make_w_buffers(ny: int = NY) -> WBuffers:
@@ -80,6 +100,8 @@ def make_w_buffers(ny: int = NY) -> WBuffers:
         A=np.zeros((NQ, NQ)), A_rhs=np.zeros(NQ), Mn=np.zeros((NQ, NQ)), r=np.zeros(ny),
         err_scale=np.zeros(ny), piv=np.zeros(NQ, dtype=np.int64), kv=np.zeros(NQ),
         dev_ab=np.zeros((2, 6, 2)),  # [torque pair, angle pair][joint][a, b]
+        arm_force=np.zeros((14, 3)), arm_length=np.zeros((14, 3)), k_tendon=np.zeros(14),
+        dv_dl_mtu=np.zeros(14), kphi=np.zeros((2, 3, 3)),
     )
 
 
@@ -139,20 +161,69 @@ def lu_solve(A, piv, b, out):
 
 
 @core_function
-def _w_solve(r, h, B, out_k):
+def _joint_rates_dot(B, i, leg, x):
+    """b_m·Δφ(x): l_MTU change of muscle i for the joint-angle change of q-vector x (at IQ)."""
+    acc = 0.0
+    for j in range(3):
+        p, n = joint_indices(leg, j)
+        acc += B.arm_length[i, j] * (x[IQ + p] - x[IQ + n])
+    return acc
+
+
+@core_function
+def _muscle_tendon_block(B, g):
+    """A += Gᵀ·(γh)³·Σ_m k_m·g_m/(1 − γh·d_m)·a_m·b_mᵀ·G (the eliminated CE block)."""
+    g3 = g * g * g
+    for leg in range(2):
+        for j in range(3):
+            for k in range(3):
+                B.kphi[leg, j, k] = 0.0
+        for m in range(7):
+            i = 7 * leg + m
+            c = B.k_tendon[i] * B.dv_dl_mtu[i] / (1.0 - g * B.ce_diag[i])
+            if c == 0.0:
+                continue
+            for j in range(3):
+                for k in range(3):
+                    B.kphi[leg, j, k] += g3 * c * B.arm_force[i, j] * B.arm_length[i, k]
+        add_joint_block(B.A, leg, B.kphi[leg])
+
+
+@core_function
+def _w_solve(r, h, B, C, out_k):
     """Solve (I − γhW)·k = r with the block structure of W (see the module comment)."""
     g = ROS2_GAMMA * h
+    coupled = C.w_coupled != 0.0
     for i in range(NQ):
         s = 0.0
         for j in range(NQ):
             s += B.Mn[i, j] * r[IQD + j] + g * B.K[i, j] * r[IQ + j]
         B.A_rhs[i] = s
+    if coupled:  # − γh·Σ_m k_m·a_m·(r_c,m + γh·g_m·b_m·Δφ(r_q))/Λ_m, as joint torques
+        for leg in range(2):
+            for m in range(7):
+                i = 7 * leg + m
+                if B.k_tendon[i] == 0.0:
+                    continue
+                w = (r[ILCE + i] + g * B.dv_dl_mtu[i] * _joint_rates_dot(B, i, leg, r)) / (1.0 - g * B.ce_diag[i])
+                for j in range(3):
+                    tau = -g * B.k_tendon[i] * B.arm_force[i, j] * w
+                    p, n = joint_indices(leg, j)
+                    B.A_rhs[p] += tau
+                    B.A_rhs[n] -= tau
     lu_solve(B.A, B.piv, B.A_rhs, B.kv)
     for i in range(NQ):
         out_k[IQD + i] = B.kv[i]
         out_k[IQ + i] = r[IQ + i] + g * B.kv[i]
-    for i in range(14):
-        out_k[ILCE + i] = r[ILCE + i] / (1.0 - g * B.ce_diag[i])
+    if coupled:
+        for leg in range(2):
+            for m in range(7):
+                i = 7 * leg + m
+                dl = g * B.dv_dl_mtu[i] * _joint_rates_dot(B, i, leg, out_k)
+                out_k[ILCE + i] = (r[ILCE + i] + dl) / (1.0 - g * B.ce_diag[i])
+    else:
+        for i in range(14):
+            out_k[ILCE + i] = r[ILCE + i] / (1.0 - g * B.ce_diag[i])
     for i in range(IACT, NY):
         out_k[i] = r[i]  # activations and load filters: not stiff (λ ≤ 100 s⁻¹)
     if r.shape[0] > NY:
@@ -177,22 +248,27 @@ def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, r
     derivatives(y, z, stim_start, assist_phi, C, W, B.f)
     copy_matrix(W.M_full, B.Mn)
     stiff_jacobian(y, z, C, W, B.K, B.D, B.ce_diag)
+    if C.w_coupled != 0.0:
+        muscle_tendon_jacobian(y, C, W, B.K, B.arm_force, B.arm_length, B.k_tendon, B.dv_dl_mtu, B.kphi)
+        contact_geometry_jacobian(y, z, C, W, B.K)
     if n > NY:
         device_blocks(y, C, B.dev_ab)
     g = ROS2_GAMMA * h
     for i in range(NQ):
         for j in range(NQ):
             B.A[i, j] = B.Mn[i, j] - g * B.D[i, j] - g * g * B.K[i, j]
+    if C.w_coupled != 0.0:
+        _muscle_tendon_block(B, g)
     lu_factor(B.A, B.piv)
     for i in range(n):
         B.r[i] = h * B.f[i]
-    _w_solve(B.r, h, B, B.k1)
+    _w_solve(B.r, h, B, C, B.k1)
     for i in range(n):
         B.y_stage[i] = y[i] + B.k1[i]
     derivatives(B.y_stage, z, stim_end, assist_phi, C, W, B.f)
     for i in range(n):
         B.r[i] = h * B.f[i] - 2.0 * B.k1[i]
-    _w_solve(B.r, h, B, B.k2)
+    _w_solve(B.r, h, B, C, B.k2)
     acc = 0.0
     for i in range(n):
         y_out[i] = y[i] + 1.5 * B.k1[i] + 0.5 * B.k2[i]

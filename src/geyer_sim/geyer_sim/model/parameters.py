@@ -37,12 +37,15 @@ def _shipped_variants() -> tuple[str, ...]:
 
 VARIANTS = _shipped_variants()
 INTEGRATORS = ("rk4", "ros2w", "ros2w_foh")
+#: what the W-methods' matrix carries (integrator.py, stiff_jacobian.py)
+JACOBIANS = ("stiff_forces", "coupled")
 TERRAIN_KINDS = ("flat", "step", "slope")
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "variant": VARIANTS,
     "terrain.kind": TERRAIN_KINDS,
     "integration.integrator": INTEGRATORS,
+    "integration.jacobian": JACOBIANS,
 }
 
 # Allowed ranges, first matching pattern wins (closed intervals). Broad on purpose: they

@@ -138,6 +138,9 @@ integration:                         # the converged reference is: integrator rk
   dt_s: 2.5e-4                       # rk4: the step; ros2w: the neural tick (largest step)
   neural_period_s: 0.0               # reflex update period; 0 = every dt_s (held in between)
   tolerance: 1.0e-3                  # ros2w: error per step, relative and on unit scales
+  jacobian: stiff_forces             # ros2w, ros2w_foh: what W holds: stiff_forces (contact, limits, CE
+                                     # diagonal) | coupled (≈ the whole Jacobian in q, q̇, l_CE: also the
+                                     # tendons and the contacts' geometry; longer steps, docs/model_notes.md)
   event_step_s: 2.5e-5               # ros2w: a contact-mode switch is located within this time
   actuated_ankle_dt_s: 5.0e-5        # ros2w with a device actuating an ankle: neural tick and largest step
   actuated_ankle_tolerance: 3.0e-5   # ros2w with a device actuating an ankle: error per step (both: where
