@@ -57,7 +57,7 @@ def test_summary_keys_and_values(walk):
     assert 1.0 < first < 1.8 and 0.8 < second < 1.4
     assert 40.0 < s["knee_swing_peak_flexion_deg"] < 90.0
     assert 1.0 < s["metabolic_cost_of_transport_j_per_kg_m"] < 10.0
-    assert s["integrator"] == "ros2w" and s["dt_s"] == 2.5e-4 and s["realtime_factor"] > 0
+    assert s["integrator"] == "ros2w_foh" and s["dt_s"] == 5e-4 and s["realtime_factor"] > 0
     assert "speed" in stdout and "fell: no" in stdout
 
 

@@ -31,6 +31,7 @@ from geyer_sim.model.state import ID_ANGLE, ID_TORQUE, NY_DEVICE
 
 REFERENCE = Path(__file__).parent / "data" / "ideal_device_reference.npz"
 MAIN_COLUMNS = 147  # the row layout before the device columns were appended
+OLD_DEFAULT = {"integration.integrator": "ros2w", "integration.dt_s": 2.5e-4, "integration.jacobian": "stiff_forces"}
 
 ACTUATOR = {
     "bandwidth_hz": 16.0, "damping_ratio": 0.7, "max_torque_nm": 60.0,
@@ -56,7 +57,8 @@ def _controller(name: str, **params):
 @pytest.mark.parametrize("case", ["ros2w", "ros2w_time_profile", "rk4"])
 def test_no_device_is_bit_identical_to_main(case: str) -> None:
     ref = np.load(REFERENCE)
-    overrides = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5} if case == "rk4" else {}
+    # "ros2w": the default before issue 10's coupled W, kept bit for bit
+    overrides = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5} if case == "rk4" else OLD_DEFAULT
     sim = Simulation(load_parameters(overrides=overrides))
     duration = {"ros2w": 5.0, "ros2w_time_profile": 6.0, "rk4": 0.5}[case]
     if case.endswith("time_profile"):
@@ -370,8 +372,8 @@ def _events_s(result) -> list[tuple[float, str]]:
 
 @pytest.mark.parametrize("name", ["hip_exo", "ankle_emulator", "ankle_exo"])
 def test_default_integrator_tracks_rk4_with_a_device(name: str) -> None:
-    """The accuracy contract (issue #10) on a short unpowered walk with a device, default ros2w
-    against the converged RK4 25 µs: the first five gait events within 5 ms, the same sequence
+    """The accuracy contract (issue #10) on a short unpowered walk with a device, the default
+    integrator against the converged RK4 25 µs: the first five gait events within 5 ms, the same sequence
     of events over 8 s (a heel bounce or toe scuff that one integrator has and the other not
     changes the speed and stride of a 30 s walk by 5-10 %) and the mean stride within 2 %.
     With an ankle device this holds only with ros2w's finer actuated-ankle integration
@@ -382,15 +384,19 @@ def test_default_integrator_tracks_rk4_with_a_device(name: str) -> None:
     (benchmarks/device_accuracy.py), not by retuning the tolerance until this passes."""
     device = load_device(name)
     walks = {}
-    for integrator, overrides in (("ros2w", {}), ("rk4", {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})):
+    for integrator, overrides in (("default", {}), ("rk4", {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})):
         result = Simulation(load_parameters(overrides=overrides), device=device).run(ACCURACY_WALK_S)
         assert not result.fell, integrator
         walks[integrator] = _events_s(result)
-    ours, reference = walks["ros2w"], walks["rk4"]
+    ours, reference = walks["default"], walks["rk4"]
     assert len(reference) >= 20
     first_five_ms = max(abs(a - b) for (a, _), (b, _) in zip(ours[:5], reference[:5], strict=True)) * 1e3
     assert first_five_ms <= 5.0
-    assert [k for _, k in ours] == [k for _, k in reference]
+    # the same sequence of events, up to 0.2 s before the walk's end: the two walks drift apart
+    # in phase within the contract (2 % of stride), so an event near the end can fall on either
+    # side of it (hip_exo: ros2w_foh is 42 ms ahead at 8 s, its HS L at 7.997 s, rk4's after 8 s)
+    kinds = [k for t, k in reference if t < ACCURACY_WALK_S - 0.2]
+    assert [k for _, k in ours[: len(kinds)]] == kinds
 
     def mean_stride_s(events):
         strikes = [t for t, k in events if k == "HS L"]
@@ -449,7 +455,7 @@ def test_ros2w_with_an_actuated_ankle_uses_the_finer_integration() -> None:
     assert integration_with_device(finer, ankle).values == finer.values  # a finer choice is kept
 
 
-def test_the_accuracy_warning_names_settings_not_measured_with_an_actuated_ankle() -> None:
+def test_the_accuracy_warning_names_settings_looser_than_measured_with_an_actuated_ankle() -> None:
     from geyer_sim.model.device import integrator_accuracy_warning
 
     ankle, hip = load_device("ankle_exo"), load_device("hip_exo")
@@ -459,6 +465,7 @@ def test_the_accuracy_warning_names_settings_not_measured_with_an_actuated_ankle
     assert "looser than measured" in integrator_accuracy_warning(ankle, loose)
     rk4 = load_parameters(overrides={"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})
     assert integrator_accuracy_warning(ankle, rk4) is None
-    foh = load_parameters(overrides={"integration.integrator": "ros2w_foh"})
-    assert "has not been measured" in integrator_accuracy_warning(ankle, foh)
-    assert integrator_accuracy_warning(hip, foh) is None
+    held = load_parameters(overrides={"integration.integrator": "ros2w"})  # the other W-method
+    assert integrator_accuracy_warning(ankle, held) is None
+    assert "ros2w at dt" in integrator_accuracy_warning(
+        ankle, held.with_overrides({"integration.actuated_ankle_dt_s": 2.5e-4}))

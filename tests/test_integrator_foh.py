@@ -13,7 +13,9 @@ from geyer_sim.model.parameters import ParameterError, load_parameters
 from geyer_sim.model.simulation import Simulation
 from geyer_sim.model.state import N_SIGNALS, Z_STIM
 
-FOH_1MS = {"integration.integrator": "ros2w_foh", "integration.dt_s": 1e-3}
+# the model's W: with the coupled W (the default) the 1 ms tick misses the first events by 5-9 ms
+# (docs/model_notes.md, "Core speed"), with the old W it keeps them within 4 ms
+FOH_1MS = {"integration.integrator": "ros2w_foh", "integration.dt_s": 1e-3, "integration.jacobian": "stiff_forces"}
 
 
 def test_stimulation_ramp_ends_at_the_next_ticks_stimulation():

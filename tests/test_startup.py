@@ -37,7 +37,7 @@ loads = {
     f"{d.py_func.__module__}.{d.py_func.__qualname__}": {
         "hits": sum(d.stats.cache_hits.values()), "misses": sum(d.stats.cache_misses.values()),
     }
-    for d in _entry_points("ros2w")
+    for d in _entry_points(load_parameters().integrator)
 }
 print(json.dumps({"cached_before": cached_before, "compiled": compiled, "loads": loads}))
 """
@@ -56,7 +56,7 @@ def test_warm_start_loads_every_kernel_from_the_cache():
     # nothing compiled, e.g. not the StructRef proxy's Python constructor (never cached)
     assert warm["compiled"] == []
     loads = warm["loads"]
-    assert "geyer_sim.model.context.advance_adaptive" in loads
+    assert "geyer_sim.model.context.advance_adaptive_foh" in loads  # the default integrator's
     assert all(c["hits"] >= 1 and c["misses"] == 0 for c in loads.values()), loads
 
 

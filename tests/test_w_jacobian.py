@@ -124,14 +124,14 @@ def test_the_step_solves_the_coupled_linear_system():
 
 def test_coupled_w_rejects_fewer_steps_and_walks_the_reference_events():
     steps = {}
-    for name, overrides in (("default", {}), ("coupled", COUPLED)):
+    for name, overrides in (("old W", {"integration.jacobian": "stiff_forces"}), ("coupled", COUPLED)):
         sim = Simulation(load_parameters(overrides=overrides))
         result = sim.run(2.0)
         steps[name] = sim.step_stats.copy()
         if name == "coupled":
             ours = result
     # error-rejected steps (step_stats: accepted, error-rejected, event-rejected)
-    assert steps["coupled"][1] < 0.5 * steps["default"][1], steps
+    assert steps["coupled"][1] < 0.5 * steps["old W"][1], steps
     ref = Simulation(load_parameters(overrides={"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})).run(2.0)
     hs, to, hs_r, to_r = ours.events.heel_strike_s, ours.events.toe_off_s, ref.events.heel_strike_s, ref.events.toe_off_s
     for a, b in ((hs[1][0], hs_r[1][0]), (to[0][0], to_r[0][0]), (hs[0][0], hs_r[0][0]),

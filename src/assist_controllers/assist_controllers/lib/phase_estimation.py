@@ -292,8 +292,9 @@ class PhasePortraitEstimator:
 PHASE_ESTIMATORS = ("heel_strike", "phase_portrait")
 
 #: ψ/2π of the thigh phase portrait at heel strike on the walker: circular mean over the heel
-#: strikes of 5-30 s of the unassisted default walk (left 0.0475, right 0.0476, spread < 0.002)
-WALKER_PORTRAIT_OFFSET = 0.0475
+#: strikes of 5-30 s of the unassisted default walk (left 0.0496, right 0.0499, spread < 0.01;
+#: with the default integrator before issue 10's coupled W: 0.0475 and 0.0476)
+WALKER_PORTRAIT_OFFSET = 0.0496
 
 
 def make_phase_estimator(

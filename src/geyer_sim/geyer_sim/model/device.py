@@ -46,7 +46,7 @@ from typing import Any
 
 import yaml
 
-from .parameters import ParameterError, WalkerParameters, load_parameters
+from .parameters import W_METHODS, ParameterError, WalkerParameters, load_parameters
 from .sensors import JOINT_NAMES
 
 #: Joint kinds a device file may actuate; "ankle" means both ankles.
@@ -225,16 +225,17 @@ def actuates_an_ankle(device: DeviceSpec | None) -> bool:
 
 
 def integration_with_device(params: WalkerParameters, device: DeviceSpec | None) -> WalkerParameters:
-    """``params`` with the integration ``ros2w`` needs for its accuracy contract with ``device``.
+    """``params`` with the integration the W-methods (ros2w_foh, ros2w) need for their accuracy
+    contract with ``device``.
 
     With an actuated ankle the walk is ill-conditioned (heel bounces, sub-millimetre swing-foot
     scuffs; docs/devices.md, "Accuracy of the default integrator"): the reference's 25 µs
     neural tick against ros2w's 250 µs alone moves its gait events by 5 ms within 2 s, and
-    tolerances above 3e-5 part the trajectories. So ros2w then uses the neural tick (and
+    tolerances above 3e-5 part the trajectories. So a W-method then uses the neural tick (and
     largest step) ``integration.actuated_ankle_dt_s`` and the tolerance
     ``integration.actuated_ankle_tolerance``, where finer than ``dt_s`` / ``tolerance``.
     Without such a device (or with rk4) ``params`` is returned unchanged."""
-    if params.integrator != "ros2w" or not actuates_an_ankle(device):
+    if params.integrator not in W_METHODS or not actuates_an_ankle(device):
         return params
     return params.with_overrides({
         "integration.dt_s": min(params.dt_s, params["integration.actuated_ankle_dt_s"]),
@@ -243,26 +244,22 @@ def integration_with_device(params: WalkerParameters, device: DeviceSpec | None)
 
 
 def integrator_accuracy_warning(device: DeviceSpec | None, params: WalkerParameters | None = None) -> str | None:
-    """A one-line warning when ros2w is set looser than measured to meet its accuracy contract
+    """A one-line warning when a W-method is set looser than measured to meet its accuracy contract
     with ``device`` (docs/devices.md, "Accuracy of the default integrator"), else None.
 
     ``params`` default: the shipped defaults. Measured (``benchmarks/device_accuracy.py``,
     30 s walks against RK4 25 µs): with an actuated ankle and ros2w's plain settings (250 µs
     neural tick, tolerance 1e-3) speed and stride are 5-11 % off; with the shipped
-    ``integration.actuated_ankle_*`` 5 of the 6 benchmark walks meet it. Any other
-    integrator but rk4 (``ros2w_foh``) has not been measured with an actuated ankle."""
+    ``integration.actuated_ankle_*`` 5 of the 6 benchmark walks meet it."""
     shipped = load_parameters()
     params = shipped if params is None else params
     if params.integrator == "rk4" or not actuates_an_ankle(device):
         return None
-    if params.integrator != "ros2w":
-        return (f"warning: with device {device.name!r} (actuated ankles) the accuracy of integrator "
-                f"{params.integrator!r} has not been measured; ros2w (default) or rk4 have been (docs/devices.md)")
     used = integration_with_device(params, device)
     if (used.dt_s <= shipped["integration.actuated_ankle_dt_s"]
             and used["integration.tolerance"] <= shipped["integration.actuated_ankle_tolerance"]):
         return None
-    return (f"warning: with device {device.name!r} (actuated ankles) ros2w at dt {used.dt_s:g} s, tolerance "
+    return (f"warning: with device {device.name!r} (actuated ankles) {params.integrator} at dt {used.dt_s:g} s, tolerance "
             f"{used['integration.tolerance']:g} is looser than measured to meet its accuracy contract "
             f"(integration.actuated_ankle_dt_s {shipped['integration.actuated_ankle_dt_s']:g}, "
             f"integration.actuated_ankle_tolerance {shipped['integration.actuated_ankle_tolerance']:g}; "

@@ -37,6 +37,8 @@ def _shipped_variants() -> tuple[str, ...]:
 
 VARIANTS = _shipped_variants()
 INTEGRATORS = ("rk4", "ros2w", "ros2w_foh")
+#: the adaptive linearly implicit integrators (integrator.py); ros2w_foh is the default
+W_METHODS = ("ros2w", "ros2w_foh")
 #: what the W-methods' matrix carries (integrator.py, stiff_jacobian.py)
 JACOBIANS = ("stiff_forces", "coupled")
 TERRAIN_KINDS = ("flat", "step", "slope")

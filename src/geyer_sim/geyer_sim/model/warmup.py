@@ -22,7 +22,7 @@ def _entry_points(integrator: str) -> list:
     return [context.new_context, advance, kernel.observe, kernel.update_contacts, muscles.leg_mtu_lengths]
 
 
-def kernels_cached(integrator: str = "ros2w") -> bool | None:
+def kernels_cached(integrator: str = "ros2w_foh") -> bool | None:
     """Whether numba's cache holds the kernels of ``integrator`` for the current sources
     (an index file per entry point whose source stamp matches). False: the next
     ``Simulation`` compiles; None: unknown (numba's cache layout not recognised)."""
@@ -41,7 +41,8 @@ def main() -> None:
     from .simulation import Simulation
 
     start = time.perf_counter()
-    for overrides in ({}, {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}):
+    for overrides in ({}, {"integration.integrator": "ros2w"},
+                      {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}):
         Simulation(load_parameters(overrides=overrides)).run(0.01)
     print(f"geyer_sim: numba kernels compiled and cached in {time.perf_counter() - start:.1f} s")
 

@@ -134,14 +134,16 @@ terrain:
   slope_deg: 0.0                     # >0 uphill
 
 integration:                         # the converged reference is: integrator rk4, dt_s 2.5e-5
-  integrator: ros2w                  # ros2w (adaptive W-method, default) | ros2w_foh (ramped stimulation) | rk4 (fixed step)
-  dt_s: 2.5e-4                       # rk4: the step; ros2w: the neural tick (largest step)
+  integrator: ros2w_foh              # ros2w_foh (adaptive W-method, stimulation ramped between ticks; default)
+                                     # | ros2w (the same, stimulation held) | rk4 (fixed step)
+  dt_s: 5.0e-4                       # rk4: the step; ros2w, ros2w_foh: the neural tick (largest step)
   neural_period_s: 0.0               # reflex update period; 0 = every dt_s (held in between)
-  tolerance: 1.0e-3                  # ros2w: error per step, relative and on unit scales
-  jacobian: stiff_forces             # ros2w, ros2w_foh: what W holds: stiff_forces (contact, limits, CE
-                                     # diagonal) | coupled (≈ the whole Jacobian in q, q̇, l_CE: also the
-                                     # tendons and the contacts' geometry; longer steps, docs/model_notes.md)
-  event_step_s: 2.5e-5               # ros2w: a contact-mode switch is located within this time
-  actuated_ankle_dt_s: 5.0e-5        # ros2w with a device actuating an ankle: neural tick and largest step
-  actuated_ankle_tolerance: 3.0e-5   # ros2w with a device actuating an ankle: error per step (both: where
+  tolerance: 1.0e-3                  # ros2w, ros2w_foh: error per step, relative and on unit scales
+  jacobian: coupled                  # ros2w, ros2w_foh: what W holds: coupled (≈ the whole Jacobian in q, q̇,
+                                     # l_CE: also the tendons and the contacts' geometry; default) |
+                                     # stiff_forces (contact, limits, CE diagonal: the default before
+                                     # issue 10, with dt_s 2.5e-4 and ros2w; docs/model_notes.md, Core speed)
+  event_step_s: 2.5e-5               # ros2w, ros2w_foh: a contact-mode switch is located within this time
+  actuated_ankle_dt_s: 5.0e-5        # W-methods with a device actuating an ankle: neural tick and largest step
+  actuated_ankle_tolerance: 3.0e-5   # W-methods with a device actuating an ankle: error per step (both: where
                                      # finer than dt_s / tolerance; docs/devices.md, Accuracy)
