@@ -14,7 +14,7 @@ than 5 ms, the neural tick and tolerance ros2w used (with an actuated ankle the 
 
     .venv/bin/python benchmarks/device_accuracy.py [--duration 30] [--tolerance 1e-3 ...]
         [--cases ankle_emulator:none ...] [--set KEY=VALUE ...] [--json out/device_accuracy.json]
-        [--ensemble 6 [--perturbation 1e-9] --neighbours] [--jobs 2]
+        [--ensemble 6 [--perturbation 1e-9] --neighbours [--references FILE.json]] [--jobs 2]
 
 ``--set`` applies to the walks compared with the reference (``--set integration.integrator=rk4
 --set integration.dt_s=1.25e-5``: is the reference itself converged?), e.g. ``--set integration.actuated_ankle_dt_s=2.5e-4
@@ -35,6 +35,8 @@ events within 5 ms of rk4 25 µs (trajectory-wise: they precede the divergence).
 ``--neighbours`` compares, instead of ``--tolerance``, ros2w at the tolerance it uses for the
 case (with an actuated ankle 3e-5) and at 1/3, 2/3, 5/3 and 10/3 of it, so that one lucky
 setting proves nothing. ``--jobs`` walks in that many processes (CPU times are per walk).
+``--references FILE.json`` takes the reference sets from an earlier run's ``--json`` (they are
+rk4 walks, the same whatever the compared settings): a second setting costs its own walks only.
 
 A benchmark, not a test (``tests/test_device.py::test_default_integrator_tracks_rk4_with_a_device``
 is the short check).
@@ -203,7 +205,7 @@ def describe_spread(s: dict, members: list[dict], ref: dict) -> str:
 
 
 def label_of(w: dict) -> str:
-    return f"{w['integrator']} {w['dt_s'] * 1e6:g} us" + (f" {w['tolerance']:g}" if w["integrator"] == "ros2w" else "")
+    return f"{w['integrator']} {w['dt_s'] * 1e6:g} us" + (f" {w['tolerance']:g}" if w["integrator"] != "rk4" else "")
 
 
 def compared_settings(device_name: str, extra: dict, tolerances: list[float], neighbours: bool) -> list[dict]:
@@ -214,6 +216,23 @@ def compared_settings(device_name: str, extra: dict, tolerances: list[float], ne
     used = integration_with_device(load_parameters(overrides=extra), device)["integration.tolerance"]
     return [{**extra, "integration.tolerance": t, "integration.actuated_ankle_tolerance": t}
             for t in (float(f"{used * f:.2g}") for f in NEIGHBOUR_FACTORS)]
+
+
+def reference_sets(path: str, duration_s: float, ensemble: int, perturbation: float) -> dict:
+    """(device, controller) → the reference set of an earlier ``--ensemble`` run's JSON, where
+    it was made with the same duration, ensemble size and perturbation (events as tuples)."""
+    with open(path) as f:
+        data = json.load(f)
+    out = {}
+    for e in data.get("ensembles", []):
+        if (len(e["walks"]) != ensemble + 2 or e["perturbation"] != perturbation
+                or e.get("duration_s", duration_s) != duration_s):
+            continue
+        for w in e["walks"]:
+            w["events"] = [tuple(ev) for ev in w["events"]]
+        out[(e["device"], e["controller"] or "none")] = e["walks"]
+    print(f"reference sets reused from {path}: {sorted(out)}", flush=True)
+    return out
 
 
 def main() -> None:
@@ -233,18 +252,25 @@ def main() -> None:
                         help="the well-posed contract: N perturbed rk4 25 us walks and rk4 12.5 us in the reference set")
     parser.add_argument("--perturbation", type=float, default=1e-9,
                         help="sd of the ensemble's perturbation of the initial velocities (m/s, rad/s)")
+    parser.add_argument("--references", default=None, metavar="FILE.json",
+                        help="reuse the reference sets of an earlier --ensemble run's --json (rk4 walks: they do "
+                             "not depend on --set, --tolerance or --neighbours; same --duration, --ensemble, "
+                             "--perturbation)")
     parser.add_argument("--jobs", type=int, default=1, help="walks in that many processes")
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
     extra = {k: parse_value(v) for k, _, v in (t.partition("=") for t in args.set)}
     cases = ([tuple(c.split(":")) for c in args.cases] if args.cases else
              [(d, c) for d in SHIPPED for c in ("none", CONTROLLER_OF[d])])
+    reused = reference_sets(args.references, args.duration, args.ensemble, args.perturbation) if args.references else {}
     plans = []  # per case: (overrides, velocity noise) of its walks, the reference first
-    for device_name, _ in cases:
+    for device_name, controller in cases:
         references = [(REFERENCE, None)]
         if args.ensemble:
             references += [(REFINED, None)] + [(REFERENCE, initial_velocity_noise(seed, args.perturbation))
                                                for seed in range(1, args.ensemble + 1)]
+        if (device_name, controller) in reused:
+            references = []  # taken from the file
         compared = [(o, None) for o in compared_settings(device_name, extra, args.tolerance, args.neighbours)]
         plans.append((references, compared))
     specs = [(d, None if c == "none" else c, o, args.duration, noise)
@@ -253,7 +279,7 @@ def main() -> None:
     done = iter(pool.map(walk, *zip(*specs)) if pool else (walk(*s) for s in specs))
     rows, ensembles = [], []
     for (device_name, controller), (references, compared) in zip(cases, plans):
-        reference_set = [next(done) for _ in references]
+        reference_set = reused.get((device_name, controller)) or [next(done) for _ in references]
         ref = reference_set[0]
         print(f"{device_name:<15} {controller:<13} rk4 25 us   : speed {ref['speed_mps']:.4f} m/s stride "
               f"{ref['stride_s']:.4f} s (steady {ref['steady_stride_s']:.3f}) stance {ref['stance']['left']:.4f} "
@@ -265,7 +291,7 @@ def main() -> None:
                   f"{args.perturbation:g}): {describe_spread(band, reference_set[2:], ref)} "
                   f"[{sum(w['cpu_s'] for w in reference_set):.0f} s CPU]", flush=True)
             ensembles.append({"device": device_name, "controller": controller, "perturbation": args.perturbation,
-                              "spread": band, "walks": reference_set})
+                              "duration_s": args.duration, "spread": band, "walks": reference_set})
         for overrides, _ in compared:
             ours = next(done)
             c = compare(ours, ref)

@@ -292,6 +292,29 @@ def _loop_scratch(work, ny, nz):
             work[N_SIGNALS + 28 : o], work[o : o + ny], work[o + _MAX_NY : o + _MAX_NY + nz])
 
 
+@core_function
+def _step_control(err, h, h_prop, event_step_s, y, z, y_try, z_try, C, W, stats):
+    """After one attempted step of size h (error norm ``err``, result in ``y_try``), the step
+    control of both adaptive loops: reject it on the error (shrink), or where a contact mode
+    changes inside a step longer than ``event_step_s`` (shrink to locate the switch), else
+    accept it (y, z ← y_try, the new modes) and grow. Returns (accepted, next proposed step)."""
+    if not (err <= 1.0) and h > 1e-8:
+        stats[1] += 1
+        return False, h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
+    copy_vector(z, z_try)
+    update_contacts(y_try, z_try, C, W)
+    if h > event_step_s and modes_differ(z, z_try):
+        stats[2] += 1
+        return False, max(0.25 * h, 0.999 * event_step_s)
+    stats[0] += 1
+    copy_vector(y_try, y)
+    copy_vector(z_try, z)
+    grow = 4.0 if err < 1e-4 else min(4.0, max(0.2, 0.9 / math.sqrt(err)))
+    if h >= h_prop * 0.999 or grow < 1.0:
+        h_prop = h * grow
+    return True, h_prop
+
+
 @core_function(inline=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
@@ -327,23 +350,9 @@ def _ticks_adaptive_loop(
             err = ros2w_step(
                 y, z, z[Z_STIM : Z_STIM + 14], assist_phi, h, C, W, B, y_try, tolerance, tolerance
             )
-            if not (err <= 1.0) and h > 1e-8:
-                stats[1] += 1
-                h_prop = h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
-                continue
-            copy_vector(z, z_try)
-            update_contacts(y_try, z_try, C, W)
-            if h > event_step_s and modes_differ(z, z_try):
-                stats[2] += 1
-                h_prop = max(0.25 * h, 0.999 * event_step_s)
-                continue
-            stats[0] += 1
-            copy_vector(y_try, y)
-            copy_vector(z_try, z)
-            t += h
-            grow = 4.0 if err < 1e-4 else min(4.0, max(0.2, 0.9 / math.sqrt(err)))
-            if h >= h_prop * 0.999 or grow < 1.0:
-                h_prop = h * grow
+            accepted, h_prop = _step_control(err, h, h_prop, event_step_s, y, z, y_try, z_try, C, W, stats)
+            if accepted:
+                t += h
         h_state[0] = min(h_prop, T)
         counters[0] = tick + 1
         stance_delayed_out[0] = delayed[SIG_STANCE]
@@ -427,23 +436,9 @@ def _ticks_adaptive_foh_loop(
             err = ros2w_step_ramp(
                 y, z, stim_a, stim_b, assist_phi, h, C, W, B, y_try, tolerance, tolerance
             )
-            if not (err <= 1.0) and h > 1e-8:
-                stats[1] += 1
-                h_prop = h * (max(0.2, 0.9 / math.sqrt(err)) if not math.isnan(err) else 0.2)
-                continue
-            copy_vector(z, z_try)
-            update_contacts(y_try, z_try, C, W)
-            if h > event_step_s and modes_differ(z, z_try):
-                stats[2] += 1
-                h_prop = max(0.25 * h, 0.999 * event_step_s)
-                continue
-            stats[0] += 1
-            copy_vector(y_try, y)
-            copy_vector(z_try, z)
-            t += h
-            grow = 4.0 if err < 1e-4 else min(4.0, max(0.2, 0.9 / math.sqrt(err)))
-            if h >= h_prop * 0.999 or grow < 1.0:
-                h_prop = h * grow
+            accepted, h_prop = _step_control(err, h, h_prop, event_step_s, y, z, y_try, z_try, C, W, stats)
+            if accepted:
+                t += h
         h_state[0] = min(h_prop, T)
         counters[0] = tick + 1
         for i in range(14):
