@@ -439,7 +439,7 @@ def test_cli_warns_where_the_default_integrator_misses_the_contract(capsys) -> N
     assert not warned()
 
 
-def test_ros2w_with_an_actuated_ankle_uses_the_finer_integration() -> None:
+def test_an_actuated_ankle_uses_the_finer_integration() -> None:
     from geyer_sim.model.device import integration_with_device
 
     plain = load_parameters()
@@ -451,8 +451,11 @@ def test_ros2w_with_an_actuated_ankle_uses_the_finer_integration() -> None:
     assert integration_with_device(plain, None) is plain and integration_with_device(plain, hip) is plain
     rk4 = load_parameters(overrides={"integration.integrator": "rk4", "integration.dt_s": 2.5e-5})
     assert integration_with_device(rk4, ankle) is rk4
+    assert used.integrator == plain["integration.actuated_ankle_integrator"] == "ros2w"  # held stimulation
+    assert Simulation(plain, device=hip).params.integrator == plain.integrator == "ros2w_foh"
     finer = load_parameters(overrides={"integration.dt_s": 2.5e-5, "integration.tolerance": 1e-5})
-    assert integration_with_device(finer, ankle).values == finer.values  # a finer choice is kept
+    kept = integration_with_device(finer, ankle)
+    assert (kept.dt_s, kept["integration.tolerance"]) == (2.5e-5, 1e-5)  # a finer choice is kept
 
 
 def test_the_accuracy_warning_names_settings_looser_than_measured_with_an_actuated_ankle() -> None:

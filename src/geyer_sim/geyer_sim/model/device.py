@@ -231,13 +231,16 @@ def integration_with_device(params: WalkerParameters, device: DeviceSpec | None)
     With an actuated ankle the walk is ill-conditioned (heel bounces, sub-millimetre swing-foot
     scuffs; docs/devices.md, "Accuracy of the default integrator"): the reference's 25 µs
     neural tick against ros2w's 250 µs alone moves its gait events by 5 ms within 2 s, and
-    tolerances above 3e-5 part the trajectories. So a W-method then uses the neural tick (and
-    largest step) ``integration.actuated_ankle_dt_s`` and the tolerance
-    ``integration.actuated_ankle_tolerance``, where finer than ``dt_s`` / ``tolerance``.
+    tolerances above 3e-5 part the trajectories. So a W-method then is the integrator
+    ``integration.actuated_ankle_integrator`` (held stimulation, ``ros2w``: with the coupled W
+    it meets the well-posed contract at 19 of 20 ankle settings, ``ros2w_foh`` at 16) with the
+    neural tick (and largest step) ``integration.actuated_ankle_dt_s`` and the tolerance
+    ``integration.actuated_ankle_tolerance``, each where finer than ``dt_s`` / ``tolerance``.
     Without such a device (or with rk4) ``params`` is returned unchanged."""
     if params.integrator not in W_METHODS or not actuates_an_ankle(device):
         return params
     return params.with_overrides({
+        "integration.integrator": params["integration.actuated_ankle_integrator"],
         "integration.dt_s": min(params.dt_s, params["integration.actuated_ankle_dt_s"]),
         "integration.tolerance": min(params["integration.tolerance"], params["integration.actuated_ankle_tolerance"]),
     })
@@ -249,8 +252,9 @@ def integrator_accuracy_warning(device: DeviceSpec | None, params: WalkerParamet
 
     ``params`` default: the shipped defaults. Measured (``benchmarks/device_accuracy.py``,
     30 s walks against RK4 25 µs): with an actuated ankle and ros2w's plain settings (250 µs
-    neural tick, tolerance 1e-3) speed and stride are 5-11 % off; with the shipped
-    ``integration.actuated_ankle_*`` 5 of the 6 benchmark walks meet it."""
+    neural tick, tolerance 1e-3, the model W) speed and stride are 5-11 % off; with the shipped
+    ``integration.actuated_ankle_*`` and the coupled W all 6 benchmark cases meet the well-posed
+    contract (``--ensemble``), and 27 of 30 neighbouring tolerances do."""
     shipped = load_parameters()
     params = shipped if params is None else params
     if params.integrator == "rk4" or not actuates_an_ankle(device):

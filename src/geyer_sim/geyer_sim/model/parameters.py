@@ -48,6 +48,7 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "terrain.kind": TERRAIN_KINDS,
     "integration.integrator": INTEGRATORS,
     "integration.jacobian": JACOBIANS,
+    "integration.actuated_ankle_integrator": W_METHODS,
 }
 
 # Allowed ranges, first matching pattern wins (closed intervals). Broad on purpose: they

@@ -144,6 +144,8 @@ integration:                         # the converged reference is: integrator rk
                                      # stiff_forces (contact, limits, CE diagonal: the default before
                                      # issue 10, with dt_s 2.5e-4 and ros2w; docs/model_notes.md, Core speed)
   event_step_s: 2.5e-5               # ros2w, ros2w_foh: a contact-mode switch is located within this time
+  actuated_ankle_integrator: ros2w   # W-methods with a device actuating an ankle: the integrator (held
+                                     # stimulation: the more robust one there, docs/devices.md, Accuracy)
   actuated_ankle_dt_s: 5.0e-5        # W-methods with a device actuating an ankle: neural tick and largest step
   actuated_ankle_tolerance: 3.0e-5   # W-methods with a device actuating an ankle: error per step (both: where
                                      # finer than dt_s / tolerance; docs/devices.md, Accuracy)
