@@ -27,27 +27,29 @@ from geyer_sim.model.parameters import load_parameters
 from geyer_sim.model.simulation import Simulation
 
 RK4 = {"integration.integrator": "rk4"}
-FOH = {"integration.integrator": "ros2w_foh"}
+# every setting spelled out (the defaults changed in issue 10): the model W, then the coupled one
+HELD = {"integration.integrator": "ros2w", "integration.dt_s": 2.5e-4, "integration.jacobian": "stiff_forces"}
+FOH = {"integration.integrator": "ros2w_foh", "integration.dt_s": 2.5e-4, "integration.jacobian": "stiff_forces"}
 COUPLED = {"integration.jacobian": "coupled"}
 SETTINGS = {
     "rk4, dt 25 us (reference)": REFERENCE,
     "rk4, dt 50 us": {**RK4, "integration.dt_s": 5e-5},
     "rk4, dt 100 us": {**RK4, "integration.dt_s": 1e-4},
-    "ros2w, tick 0.25 ms, tol 5e-4": {"integration.tolerance": 5e-4},
-    "ros2w, tick 0.25 ms, tol 1e-3 (default)": {},
-    "ros2w, tick 0.25 ms, tol 2e-3": {"integration.tolerance": 2e-3},
-    "ros2w, tick 0.25 ms, tol 5e-3": {"integration.tolerance": 5e-3},
-    "ros2w, tick 0.5 ms, tol 1e-3": {"integration.dt_s": 5e-4},
-    "ros2w, tick 1 ms, tol 1e-3": {"integration.dt_s": 1e-3},
+    "ros2w, tick 0.25 ms, tol 5e-4": {**HELD, "integration.tolerance": 5e-4},
+    "ros2w, tick 0.25 ms, tol 1e-3 (the old default)": HELD,
+    "ros2w, tick 0.25 ms, tol 2e-3": {**HELD, "integration.tolerance": 2e-3},
+    "ros2w, tick 0.25 ms, tol 5e-3": {**HELD, "integration.tolerance": 5e-3},
+    "ros2w, tick 0.5 ms, tol 1e-3": {**HELD, "integration.dt_s": 5e-4},
+    "ros2w, tick 1 ms, tol 1e-3": {**HELD, "integration.dt_s": 1e-3},
     "ros2w_foh, tick 0.25 ms, tol 1e-3": FOH,
     "ros2w_foh, tick 1 ms, tol 5e-4": {**FOH, "integration.dt_s": 1e-3, "integration.tolerance": 5e-4},
     "ros2w_foh, tick 1 ms, tol 1e-3": {**FOH, "integration.dt_s": 1e-3},
     "ros2w_foh, tick 1 ms, tol 2e-3": {**FOH, "integration.dt_s": 1e-3, "integration.tolerance": 2e-3},
     # W with the tendons' and contacts' coupling (integration.jacobian: coupled)
-    "ros2w, tick 0.25 ms, tol 1e-3, W coupled": {**COUPLED},
-    "ros2w, tick 0.5 ms, tol 1e-3, W coupled": {**COUPLED, "integration.dt_s": 5e-4},
+    "ros2w, tick 0.25 ms, tol 1e-3, W coupled": {**HELD, **COUPLED},
+    "ros2w, tick 0.5 ms, tol 1e-3, W coupled": {**HELD, **COUPLED, "integration.dt_s": 5e-4},
     "ros2w_foh, tick 0.5 ms, tol 5e-4, W coupled": {**FOH, **COUPLED, "integration.dt_s": 5e-4, "integration.tolerance": 5e-4},
-    "ros2w_foh, tick 0.5 ms, tol 1e-3, W coupled": {**FOH, **COUPLED, "integration.dt_s": 5e-4},
+    "ros2w_foh, tick 0.5 ms, tol 1e-3, W coupled (default)": {},
     "ros2w_foh, tick 0.5 ms, tol 2e-3, W coupled": {**FOH, **COUPLED, "integration.dt_s": 5e-4, "integration.tolerance": 2e-3},
     "ros2w_foh, tick 1 ms, tol 5e-4, W coupled": {**FOH, **COUPLED, "integration.dt_s": 1e-3, "integration.tolerance": 5e-4},
     "ros2w_foh, tick 1 ms, tol 1e-3, W coupled": {**FOH, **COUPLED, "integration.dt_s": 1e-3},
