@@ -6,10 +6,12 @@ those states, in a compiled loop of many repetitions (CPU time of this process):
 derivatives (one stage), the stiff Jacobian, the 11×11 LU of the W-method matrix, one
 block solve, a whole ROS2 step, the per-tick work (sensors, fall check, delay buffer and
 reflexes), the contact-mode update after an accepted step, the record row and the metabolic
-sample. With the counts of ``Simulation.step_stats`` over the timed walk it prints the
+sample; with the default since issue 10's fifth session also the coupled W's extra terms
+(tendons, contacts), the CE block's elimination and ``ros2w_foh``'s next-tick stimulation.
+With the counts of ``Simulation.step_stats`` over the timed walk it prints the
 budget of one simulated second: count × cost per part, against the measured total.
 
-    nice -n 12 .venv/bin/python benchmarks/profile_core.py [--duration 20] [--integrator ros2w]
+    nice -n 12 .venv/bin/python benchmarks/profile_core.py [--duration 20] [--set KEY=VALUE ...]
 
 A benchmark, not a test. The first run compiles the timing loop (≈ 1 min, cached after).
 """
@@ -24,11 +26,21 @@ import numpy as np
 from geyer_sim.model import kernel
 from geyer_sim.model.body import copy_matrix, mass_matrix_and_forces, solve_spd
 from geyer_sim.model.dynamics import derivatives, muscle_state
-from geyer_sim.model.integrator import ROS2_GAMMA, _w_solve, lu_factor, ros2w_step
+from geyer_sim.model.integrator import (
+    ROS2_GAMMA,
+    _muscle_tendon_block,
+    _w_solve,
+    lu_factor,
+    ros2w_step,
+)
 from geyer_sim.model.parameters import load_parameters
 from geyer_sim.model.simulation import Simulation
 from geyer_sim.model.state import NQ, Z_STIM
-from geyer_sim.model.stiff_jacobian import stiff_jacobian
+from geyer_sim.model.stiff_jacobian import (
+    contact_geometry_jacobian,
+    muscle_tendon_jacobian,
+    stiff_jacobian,
+)
 
 PARTS = (
     "derivatives (one stage)",
@@ -43,6 +55,10 @@ PARTS = (
     "contact-mode update + copies",
     "record row (observe)",
     "metabolic sample",
+    # the default's parts since issue 10's fifth session (0 counts where not used)
+    "coupled W: tendon and contact terms",
+    "coupled W: CE block eliminated into the matrix",
+    "ros2w_foh: the next tick's stimulation",
 )
 
 
@@ -116,10 +132,20 @@ def _time_part_loop(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, ro
         elif part == 10:
             kernel.observe(y, z, assist, 0.0, power, delayed, C, W, B.y_stage, row)
             acc += row[5]
-        else:
+        elif part == 11:
             muscle_state(y, C, W)
             kernel.accumulate_metabolic_energy(y, z, C, W, met, 1e-3, power, energy, fce, fl, lnorm)
             acc += power[0]
+        elif part == 12:
+            muscle_tendon_jacobian(y, C, W, B.K, B.arm_force, B.arm_length, B.k_tendon, B.dv_dl_mtu, B.kphi)
+            contact_geometry_jacobian(y, z, C, W, B.K)
+            acc += B.K[3, 3]
+        elif part == 13:
+            _muscle_tendon_block(B, ROS2_GAMMA * h)
+            acc += B.A[3, 3]
+        else:
+            kernel.stimulation_of_next_tick(buf, 1000 + r, C, z, z2, sig, fce)
+            acc += fce[0]
     return acc
 
 
@@ -180,8 +206,10 @@ def main() -> None:
     h = min(sim.constants.dt, dur / acc)
     costs = part_costs_us(sim, ys, zs, args.reps, h)
     attempts = (acc + rej_err + rej_ev) / dur
+    coupled = attempts if sim.constants.w_coupled else 0.0
+    foh = ticks / dur if params.integrator == "ros2w_foh" else 0.0
     counts = [2 * attempts, None, None, None, attempts, attempts, 2 * attempts, None, ticks / dur, attempts,
-              1000.0 / 1.0, ticks / dur / sim.constants.met_every]
+              1000.0 / 1.0, ticks / dur / sim.constants.met_every, coupled, coupled, foh]
     print(f"\n{'part':44s} {'us each':>8s} {'per sim s':>10s} {'ms CPU/sim s':>13s}")
     budget = 0.0
     for name, cost, count in zip(PARTS, costs, counts, strict=True):
