@@ -157,3 +157,21 @@ def test_summary_only_run_streams_and_matches_the_full_history_summary(tmp_path,
         for key in TIMING_KEYS:
             s.pop(key)
     assert streamed == full
+
+
+def test_an_integrator_without_dt_gets_its_own_step():
+    """rk4 at the default's 0.5 ms tick bounces (strides of 0.32 s): --integrator alone takes
+    the integrator's documented step; --dt or --set integration.dt_s still win."""
+    import argparse
+
+    def overrides(*argv):
+        ns = argparse.Namespace(set=[], terrain=None, integrator=None, dt=None)
+        for key, value in zip(argv[::2], argv[1::2]):
+            setattr(ns, key, [value] if key == "set" else value)
+        return cli._parameter_overrides(ns)
+
+    assert overrides("integrator", "rk4")["integration.dt_s"] == 2.5e-5
+    assert overrides("integrator", "ros2w")["integration.dt_s"] == 2.5e-4
+    assert overrides("integrator", "rk4", "dt", 1e-5)["integration.dt_s"] == 1e-5
+    assert overrides("integrator", "rk4", "set", "integration.dt_s=5e-5")["integration.dt_s"] == 5e-5
+    assert "integration.dt_s" not in overrides()

@@ -124,6 +124,11 @@ def _load_controller(name: str, params: dict[str, str],
     return controller, as_assist_hook(controller)
 
 
+#: ``--integrator`` without ``--dt``: the step or tick each integrator is documented with
+#: (README, Integrators; docs/model_notes.md): rk4's converged 25 µs, ros2w's 0.25 ms tick
+INTEGRATOR_DT_S = {"rk4": 2.5e-5, "ros2w": 2.5e-4, "ros2w_foh": 5e-4}
+
+
 def _parameter_overrides(args: argparse.Namespace) -> dict[str, Any]:
     from geyer_sim.model.parameters import parse_value
     from geyer_sim.model.terrain import parse_terrain_spec
@@ -137,6 +142,9 @@ def _parameter_overrides(args: argparse.Namespace) -> dict[str, Any]:
         overrides.update(parse_terrain_spec(args.terrain))
     if args.integrator is not None:
         overrides["integration.integrator"] = args.integrator
+        if args.dt is None and "integration.dt_s" not in overrides:
+            # the shipped dt_s is the default integrator's tick: rk4 at 0.5 ms would bounce
+            overrides["integration.dt_s"] = INTEGRATOR_DT_S.get(args.integrator, 5e-4)
     if args.dt is not None:
         overrides["integration.dt_s"] = args.dt
     return overrides
@@ -266,7 +274,8 @@ def add_simulate_parser(subparsers: Any) -> None:
     p.add_argument("--terrain", default=None, metavar="SPEC",
                    help="flat, step:HEIGHT_M@X_M or slope:DEG@X_M")
     p.add_argument("--integrator", default=None, metavar="NAME",
-                   help="integration.integrator (e.g. rk4)")
+                   help="integration.integrator (e.g. rk4); without --dt its own step: rk4 2.5e-5, "
+                        "ros2w 2.5e-4, ros2w_foh 5e-4 s")
     p.add_argument("--dt", type=float, default=None, metavar="SECONDS",
                    help="integration.dt_s, integration step")
     p.add_argument("--controller", default=None, metavar="NAME",
