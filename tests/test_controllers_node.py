@@ -184,3 +184,45 @@ def test_live_tuning_changes_the_torque_from_the_next_tick_and_refuses_bad_value
     np.testing.assert_allclose(out[760:], 2.0 * ref[760:], rtol=1e-12)
     assert node.get_parameter("peak_torque_nm_per_kg").value == 0.5
     assert node.get_parameter("rise_time_fraction").value == pytest.approx(0.233)
+
+
+class _EventSpy:
+    """Stands in for a node's /parameter_events publisher: keeps what the node publishes."""
+
+    def __init__(self, publisher):
+        self.publisher, self.events = publisher, []
+
+    def publish(self, msg):
+        self.events.append(msg)
+        self.publisher.publish(msg)
+
+    def __getattr__(self, name):
+        return getattr(self.publisher, name)
+
+
+class SpiedControllerNode(ControllerNode):
+    def create_publisher(self, msg_type, topic, *args, **kwargs):
+        pub = super().create_publisher(msg_type, topic, *args, **kwargs)
+        if topic == "/parameter_events":  # rclpy's own, created first in Node.__init__
+            self.parameter_events = _EventSpy(pub)
+            return self.parameter_events
+        return pub
+
+
+@pytest.mark.parametrize("user_value", [None, False])
+def test_use_sim_time_defaults_true_without_a_parameter_change(ros, user_value):
+    """use_sim_time is declared true (or as the user set it), never changed after start: a
+    change at start reached only the recorders that had discovered the node in time."""
+    overrides = [] if user_value is None else [Parameter("use_sim_time", value=user_value)]
+    node = SpiedControllerNode(TimeProfileController, namespace=f"/sim_time_test_{os.getpid()}",
+                               parameter_overrides=overrides)
+    try:
+        events = node.parameter_events.events
+        declared = {p.name: p.value.bool_value for e in events for p in e.new_parameters
+                    if p.name == "use_sim_time"}
+        assert declared == {"use_sim_time": user_value is None}
+        assert node.get_parameter("use_sim_time").value is (user_value is None)
+        assert [p.name for e in events for p in e.changed_parameters] == []
+        assert node.get_clock().ros_time_is_active is (user_value is None)
+    finally:
+        node.destroy_node()

@@ -102,7 +102,8 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
     # /parameter_events: a node publishes its declarations when it starts, and a bag holds
     # them only if its writer had discovered that node by then (the recorder, started first,
     # sometimes hears the controller's; the walker, started last, never does). No parameter
-    # is changed here, so neither bag may hold a change.
+    # is changed here, so neither bag may hold a change (the controller and the recorder
+    # declare use_sim_time true rather than set it: common.SimTimeNode).
     for bag in (walker_bag, node_bag):
         assert read_parameter_changes(bag, nodes=None) == [], bag
     mine.pop("/parameter_events", None)

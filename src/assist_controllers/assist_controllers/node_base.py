@@ -61,6 +61,7 @@ from geyer_sim.model.sensors import (
     WalkerSensors,
     seconds_of_ns,
 )
+from geyer_sim.nodes.common import SimTimeNode
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
@@ -70,7 +71,6 @@ from rcl_interfaces.msg import (
 )
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -116,7 +116,7 @@ def _descriptor(spec: ParamSpec, read_only: bool) -> ParameterDescriptor:
     return desc
 
 
-class ControllerNode(Node):
+class ControllerNode(SimTimeNode):
     """rclpy node around one controller class (see module docstring)."""
 
     def __init__(
@@ -131,7 +131,6 @@ class ControllerNode(Node):
             namespace=namespace,
             parameter_overrides=parameter_overrides,
         )
-        self._default_use_sim_time_true()
         overrides = {}
         for spec in controller_cls.param_specs:
             read_only = spec.name in controller_cls.fixed_params
@@ -183,12 +182,6 @@ class ControllerNode(Node):
         )
 
     # --- set-up helpers -------------------------------------------------------------
-    def _default_use_sim_time_true(self) -> None:
-        # Node declares use_sim_time=False itself; turn it on unless the user set it.
-        user_set = "use_sim_time" in getattr(self, "_parameter_overrides", {})
-        if not user_set:
-            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
-
     def _declare_float(self, name: str, default: float, text: str, lo: float, hi: float) -> float:
         desc = ParameterDescriptor(
             description=text, read_only=True,

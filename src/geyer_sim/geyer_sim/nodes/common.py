@@ -1,5 +1,5 @@
 """Helpers shared by the geyer_sim nodes: QoS profiles, parameter descriptors, executor,
-signal handling and time stamps.
+signal handling, time stamps, and a node on the walker's /clock by default.
 
 QoS (written down once, used by the walker, recorder and the controllers' node base):
 
@@ -36,6 +36,7 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     ParameterType,
 )
+from rclpy.node import Node
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -43,6 +44,27 @@ from rclpy.qos import (
     ReliabilityPolicy,
     qos_profile_parameter_events,
 )
+
+USE_SIM_TIME = "use_sim_time"  # rclpy's TimeSource parameter
+
+
+class SimTimeNode(Node):
+    """A ``Node`` whose ``use_sim_time`` defaults to true (the walker publishes /clock).
+
+    rclpy's TimeSource declares ``use_sim_time`` (default false) while ``Node.__init__`` runs;
+    this node declares it true instead, unless the command line or a parameter file set it.
+    Declared, not set afterwards: a set is a ``changed_parameters`` event on
+    /parameter_events at start, which a recorder that had discovered the node in time kept
+    as a parameter change at t = 0 and one that discovered it later did not
+    (tests/test_walker_record.py saw both).
+    """
+
+    def declare_parameter(self, name: str, value: Any = None, descriptor: Any = None,
+                          ignore_override: bool = False) -> Any:
+        if name == USE_SIM_TIME and value is False and not self.has_parameter(name):
+            value = True  # an override (command line, parameter file) still wins below
+        return super().declare_parameter(name, value, descriptor, ignore_override)
+
 
 STATE_DEPTH = 1000  # samples (1 s at 1 kHz); the headless bag writer offers the same
 STATE_QOS = QoSProfile(

@@ -37,8 +37,6 @@ from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import ParameterType
-from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 
@@ -58,13 +56,11 @@ def message_class(type_name: str) -> Any:
     return getattr(importlib.import_module(pkg.replace("/", ".")), name)
 
 
-class RecorderNode(Node):
+class RecorderNode(c.SimTimeNode):
     """Discovers topics and writes their raw messages to one bag."""
 
     def __init__(self) -> None:
         super().__init__("recorder")
-        if "use_sim_time" not in getattr(self, "_parameter_overrides", {}):  # default true
-            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         d, PT = self.declare_parameter, ParameterType
         self.bag_dir = d("bag", "", c.string_descriptor("bag directory to create (must not exist)")).value
         topics = d("topics", [""], c.typed_descriptor(
