@@ -26,11 +26,12 @@ constants, objective terms); and the projected wall time of the 1000-generation 
 from __future__ import annotations
 
 import argparse
+import json
 import os
-import socket
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -78,30 +79,42 @@ def measure(evaluator, spec, candidates) -> dict[str, float]:
     }
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 class LocalSchedulerProcesses:
-    """``dask scheduler`` + ``dask worker`` processes on 127.0.0.1 (stopped on exit)."""
+    """``dask scheduler`` + ``dask worker`` processes on 127.0.0.1 (stopped on exit).
 
-    def __init__(self, workers: int, worker_saturation: float) -> None:
+    The scheduler picks a free port itself and names it in a scheduler file, which the
+    workers and the client read (a port chosen here and handed over could be taken by
+    another process in between: one run in five failed with "connection refused" that way).
+    Their output goes to ``log_dir``, printed if the scheduler does not come up."""
+
+    def __init__(self, workers: int, worker_saturation: float, log_dir: Path) -> None:
         dask = str(Path(sys.executable).with_name("dask"))
-        self.address = f"tcp://127.0.0.1:{free_port()}"
-        port = self.address.rsplit(":", 1)[1]
-        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        self.scheduler_file = log_dir / "scheduler.json"
+        self.logs = [log_dir / "scheduler.log"] + [log_dir / f"worker{i}.log" for i in range(workers)]
         # the setting of the LocalCluster of geyer_sim.optimize.evaluators, as the README's recipe
         env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION": str(worker_saturation)}
+        file_arg = ["--scheduler-file", str(self.scheduler_file)]
         # --preload: the scheduler unpickles every task, so the first one would otherwise
         # import the model (numba, scipy: 2-4 s) while both workers wait (README, cluster recipe)
-        self.procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", port,
-                                        "--dashboard-address", "127.0.0.1:0",
-                                        "--preload", "geyer_sim.optimize.evaluate"], env=env, **quiet)]
-        self.procs += [subprocess.Popen([dask, "worker", self.address, "--nthreads", "1", "--host",
-                                         "127.0.0.1", "--dashboard-address", "127.0.0.1:0", "--no-nanny"],
-                                        **quiet) for _ in range(workers)]
+        commands = [[dask, "scheduler", "--host", "127.0.0.1", "--port", "0", *file_arg,
+                     "--dashboard-address", "127.0.0.1:0", "--preload", "geyer_sim.optimize.evaluate"]]
+        commands += [[dask, "worker", *file_arg, "--nthreads", "1", "--host", "127.0.0.1",
+                      "--dashboard-address", "127.0.0.1:0", "--no-nanny"]] * workers
+        self.procs = []
+        for command, log in zip(commands, self.logs):
+            with open(log, "wb") as out:
+                self.procs.append(subprocess.Popen(command, env=env, stdout=out, stderr=subprocess.STDOUT))
+
+    def address(self, timeout_s: float = 60.0) -> str:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.procs[0].poll() is not None:
+                break
+            try:
+                return json.loads(self.scheduler_file.read_text())["address"]
+            except (OSError, ValueError, KeyError):
+                time.sleep(0.1)
+        raise RuntimeError(f"dask scheduler did not start:\n{self.logs[0].read_text()[-2000:]}")
 
     def close(self) -> None:
         for p in reversed(self.procs):
@@ -114,9 +127,14 @@ class LocalSchedulerProcesses:
 
 
 def measure_scheduler(n: int, saturation: float, spec, candidates) -> dict[str, float]:
-    cluster = LocalSchedulerProcesses(n, saturation)
+    with tempfile.TemporaryDirectory(prefix="bench_optimize_") as log_dir:
+        return _measure_scheduler(n, saturation, spec, candidates, Path(log_dir))
+
+
+def _measure_scheduler(n: int, saturation: float, spec, candidates, log_dir: Path) -> dict[str, float]:
+    cluster = LocalSchedulerProcesses(n, saturation, log_dir)
     try:
-        evaluator = connect_scheduler(cluster.address)
+        evaluator = connect_scheduler(cluster.address())
         try:
             # connect_scheduler returns once one worker is there; measure with all of them
             evaluator.client.wait_for_workers(n, timeout=120)
