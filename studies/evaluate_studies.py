@@ -3,22 +3,28 @@
     .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.35 --variant speed_1.35
     .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.6_stage4 --list 3
     .venv/bin/python studies/evaluate_studies.py cot-speed
-    .venv/bin/python studies/evaluate_studies.py hilo-check studies/results/ankle_profile
-    .venv/bin/python studies/evaluate_studies.py adaptation studies/results/ankle_profile studies/results/adaptation
+    .venv/bin/python studies/evaluate_studies.py hilo-check studies/results/ankle_profile [--reference]
+    .venv/bin/python studies/evaluate_studies.py adaptation studies/results/ankle_profile studies/results/adaptation [--reference]
 
 ``speed-variant`` walks the run's candidates for 120 s, best total first, and ships the first
 that does not fall and keeps its speed band as ``src/geyer_sim/geyer_sim/params/<variant>.yaml``
-(a 10 s optimisation cannot see a fall at 60 s; the table printed says which were tried).
+(a 10 s optimisation cannot see a fall at 60 s; the table printed says which were tried), and
+that does not fall with the reference integrator (RK4, 25 µs) either, whose speed may differ
+by the accuracy contract's 2 %: a gait that walks only with one integrator's error is not a
+result (study (c)'s adapted gains of the old default fell at 16 s with the reference;
+``--no-reference`` skips the check).
 ``cot-speed`` plots the cost of transport of Geyer's gains and of the variants against speed
 beside the human values of the literature. ``hilo-check`` walks the best ankle profile with
 ``benchmarks/assist_sweep.py``'s protocol (45 s, window 12-45 s) beside every sweep point in
 the same speed band. ``adaptation`` walks the four conditions of study (c) for 60 s and
-plots what changed in the gait and the muscles. Results are docs/optimization_results.md.
+plots what changed in the gait and the muscles; its adapted gains are the candidate that
+``speed-variant RUN`` (without ``--variant``) chose for the adaptation run, if it was run. Results are docs/optimization_results.md.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib.util
 import json
 import math
@@ -48,6 +54,14 @@ VALIDATION_S = 120.0
 # net = 0.1 mL O2/(kg·m) × 20.1 J/mL ≈ 2.0 J/(kg·m), the same at every speed of its range.
 ACSM_NET_COT = 0.1 * 20.1
 ACSM_RANGE_MPS = (50 / 60, 100 / 60)
+#: The converged reference of the accuracy contract (docs/model_notes.md, "Integration").
+REFERENCE_INTEGRATION = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}
+
+
+def with_reference_integration(spec: Any) -> Any:
+    """The SPEC with its walks integrated by the reference instead of the default."""
+    walk = dataclasses.replace(spec.walk, overrides={**spec.walk.overrides, **REFERENCE_INTEGRATION})
+    return dataclasses.replace(spec, walk=walk)
 
 
 def walk_summary(result: Any) -> dict[str, Any]:
@@ -57,10 +71,12 @@ def walk_summary(result: Any) -> dict[str, Any]:
             "stride_m": s["stride_length_m"], "stance_left": s["stance_fraction"]["left"]}
 
 
+def _fell_cell(s: dict[str, Any]) -> str:
+    return f"{s['fall_time_s']:.1f} s" if s["fell"] else "no"
+
+
 # ---- (a) speed variants ----------------------------------------------------------------
 def cmd_speed_variant(args: argparse.Namespace) -> None:
-    if not args.list and not args.variant:
-        raise SystemExit("speed-variant: --variant NAME is required unless --list N is given")
     run = run_from_folder(args.run)
     spec = run.spec
     speed_term = next(t for t in spec.objective.terms if t.kind == "speed")
@@ -70,8 +86,10 @@ def cmd_speed_variant(args: argparse.Namespace) -> None:
     walk_s = f"{spec.walk.duration_s:g} s"
     print(f"{spec.name}: {len(rows)} candidates walked {walk_s} without falling; trying the best for {VALIDATION_S:g} s, "
           f"band {band[0]:.2f}-{band[1]:.2f} m/s")
-    print(f"| rank | generation | total ({walk_s}) | fell ({VALIDATION_S:g} s) | speed m/s | CoT J/(kg·m) | stride s |")
-    print("|---|---|---|---|---|---|---|")
+    reference_spec = None if args.no_reference else with_reference_integration(spec)
+    print(f"| rank | generation | total ({walk_s}) | fell ({VALIDATION_S:g} s) | speed m/s | CoT J/(kg·m) | stride s "
+          "| reference: fell | speed m/s | CoT J/(kg·m) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     seen: set[tuple[float, ...]] = set()
     chosen = None
     for rank, row in enumerate(rows[: args.max_candidates]):
@@ -82,22 +100,37 @@ def cmd_speed_variant(args: argparse.Namespace) -> None:
         values = {n: row[n] for n in spec.variable_names}
         result = simulate_candidate(spec, values, VALIDATION_S)[0]
         s = walk_summary(result)
-        fell = f"{s['fall_time_s']:.1f} s" if s["fell"] else "no"
-        print(f"| {rank} | {row['generation']} | {row['total']:.4f} | {fell} | {s['speed_mps'] or math.nan:.3f} | "
-              f"{s['cot'] or math.nan:.3f} | {s['stride_s'] or math.nan:.3f} |", flush=True)
+        in_band = not s["fell"] and band[0] <= s["speed_mps"] <= band[1]
+        ref = None
+        if reference_spec is not None and (in_band or args.list):
+            ref = walk_summary(simulate_candidate(reference_spec, values, VALIDATION_S)[0])
+            # not fallen is the check; the speed may differ by the contract's 2 %
+            in_band = in_band and not ref["fell"]
+        cells = [_fell_cell(s), f"{s['speed_mps'] or math.nan:.3f}", f"{s['cot'] or math.nan:.3f}",
+                 f"{s['stride_s'] or math.nan:.3f}"]
+        cells += ["–"] * 3 if ref is None else [_fell_cell(ref), f"{ref['speed_mps'] or math.nan:.3f}",
+                                                 f"{ref['cot'] or math.nan:.3f}"]
+        print(f"| {rank} | {row['generation']} | {row['total']:.4f} | " + " | ".join(cells) + " |", flush=True)
         if args.list:
             if len(seen) == args.list:
                 return
             continue
-        if not s["fell"] and band[0] <= s["speed_mps"] <= band[1]:
-            chosen = (rank, row, values, s)
+        if in_band:
+            chosen = (rank, row, values, s, ref)
             break
     if args.list:
         return
     if chosen is None:
         print("no candidate walked 120 s in its band: nothing shipped")
         return
-    rank, row, values, s = chosen
+    rank, row, values, s, ref = chosen
+    (Path(args.run) / "variant.json").write_text(json.dumps(
+        {"variant": args.variant, "rank": rank, "generation": row["generation"],
+         "candidate": row["candidate"], "total_optimisation_walk": row["total"], "validation_120s": s,
+         "reference_120s": ref, "values": values}, indent=2))
+    print(f"wrote {Path(args.run) / 'variant.json'}: generation {row['generation']}, candidate {row['candidate']}")
+    if not args.variant:
+        return
     diff = model_parameter_diff(spec, values)
     header = [
         f"{args.variant}: Geyer & Herr's walker with reflex gains re-optimised for minimum metabolic",
@@ -108,6 +141,9 @@ def cmd_speed_variant(args: argparse.Namespace) -> None:
         f"{row['total']:.5g}; the first of the ranking that walks {VALIDATION_S:g} s in its speed band).",
         f"{VALIDATION_S:g} s walk: speed {s['speed_mps']:.4f} m/s, CoT {s['cot']:.4f} J/(kg·m), stride {s['stride_s']:.4f} s.",
     ]
+    if ref is not None:
+        header.append(f"The same with the reference integrator (RK4, 25 µs): speed {ref['speed_mps']:.4f} m/s, "
+                      f"CoT {ref['cot']:.4f} J/(kg·m).")
     tree: dict[str, Any] = {"base": "simulink"}
     for key, value in diff.items():
         node = tree
@@ -118,10 +154,6 @@ def cmd_speed_variant(args: argparse.Namespace) -> None:
     path = PARAMS_DIR / f"{args.variant}.yaml"
     path.write_text("\n".join(f"# {line}" for line in header) + "\n" + yaml.safe_dump(tree, sort_keys=False))
     load_parameters(path)
-    (Path(args.run) / "variant.json").write_text(json.dumps(
-        {"variant": args.variant, "rank": rank, "generation": row["generation"],
-         "candidate": row["candidate"], "total_optimisation_walk": row["total"], "validation_120s": s,
-         "values": values}, indent=2))
     print(f"wrote {path}")
 
 
@@ -177,11 +209,12 @@ def cmd_hilo_check(args: argparse.Namespace) -> None:
     run = run_from_folder(args.run)
     spec = run.spec
     duration, window = 45.0, 12.0
-    params = load_parameters()
+    params = load_parameters(overrides=REFERENCE_INTEGRATION if args.reference else None)
     baseline = Simulation(params).run(duration)
     base = compare_walks(baseline, baseline, start_after_s=window)["change"]
     v0 = base["mean_speed_mps"]["unassisted"]
     band = (0.97 * v0, 1.03 * v0)
+    print(f"integration: {'the reference, RK4 25 µs' if args.reference else 'the default'}")
     print(f"sweep protocol: {duration:g} s walks, window {window:g}-{duration:g} s; unassisted speed "
           f"{v0:.4f} m/s, CoT {base['metabolic_cost_of_transport_j_per_kg_m']['unassisted']:.4f}; "
           f"band ±3 %: {band[0]:.4f}-{band[1]:.4f} m/s")
@@ -216,6 +249,18 @@ def cmd_hilo_check(args: argparse.Namespace) -> None:
 
 
 # ---- (c) adaptation -------------------------------------------------------------------------
+def validated_values(run_dir: str) -> tuple[dict[str, float], str]:
+    """The candidate ``speed-variant`` chose in ``run_dir`` (``variant.json``: walks 120 s in
+    its band, and with the reference), else the run's best; and which of the two it is."""
+    chosen = Path(run_dir) / "variant.json"
+    if chosen.exists():
+        v = json.loads(chosen.read_text())
+        return v["values"], (f"generation {v['generation']}, candidate {v['candidate']} "
+                             f"(rank {v['rank']}, validated by speed-variant)")
+    run = run_from_folder(run_dir)
+    return run.best_values, "the run's best (not validated: no variant.json)"
+
+
 def _profile_params(run_dir: str) -> dict[str, Any]:
     run = run_from_folder(run_dir)
     return run.spec.controller_params(run.best_values)
@@ -237,18 +282,26 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    integration = REFERENCE_INTEGRATION if args.reference else {}
+
+    def params(variant: str, overrides: dict[str, Any] | None = None) -> Any:
+        return load_parameters(variant, {**(overrides or {}), **integration})
+
     profile = _profile_params(args.profile_run)
     adapted_run = run_from_folder(args.adapted_run)
-    adapted_params = load_parameters("simulink", adapted_run.spec.model_overrides(adapted_run.best_values))
+    adapted_values, adapted_source = validated_values(args.adapted_run)
     conditions = {
-        "unassisted, Geyer's gains": (load_parameters("simulink"), None),
-        "unassisted, re-optimised (speed_1.35)": (load_parameters("speed_1.35"), None),
-        "assisted, Geyer's gains": (load_parameters("simulink"), profile),
-        "assisted, adapted gains": (adapted_params, profile),
+        "unassisted, Geyer's gains": (params("simulink"), None),
+        "unassisted, re-optimised (speed_1.35)": (params("speed_1.35"), None),
+        "assisted, Geyer's gains": (params("simulink"), profile),
+        "assisted, adapted gains": (params("simulink", adapted_run.spec.model_overrides(adapted_values)),
+                                    profile),
     }
     results = {name: _walk(p, prof, args.duration) for name, (p, prof) in conditions.items()}
     window = args.window_start
-    print(f"{args.duration:g} s walks, figures over {window:g}-{args.duration:g} s; profile {profile}")
+    print(f"{args.duration:g} s walks, figures over {window:g}-{args.duration:g} s; profile {profile}; "
+          f"integration: {'the reference, RK4 25 µs' if args.reference else 'the default'}; "
+          f"adapted gains: {adapted_source}")
     print("| condition | fell | speed m/s | CoT J/(kg·m) | metabolic power W/kg | stride s | stride m |")
     print("|---|---|---|---|---|---|---|")
     for name, r in results.items():
@@ -273,7 +326,7 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
     print("\nreflex parameters, speed_1.35 → adapted:")
     base = load_parameters("speed_1.35")
     for v in adapted_run.spec.variables:
-        new = adapted_run.best_values[v.name]
+        new = adapted_values[v.name]
         print(f"  {v.key}: {base[v.key]:.4g} → {new:.4g} ({100 * (new - base[v.key]) / abs(base[v.key]):+.1f} %)")
     # gait and muscles over the gait cycle (left leg, strides in the window)
     fig, axes = plt.subplots(2, 5, figsize=(17, 6.5), sharex=True)
@@ -294,8 +347,9 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
     axes.flat[0].legend(fontsize=7)
     fig.tight_layout()
     FIGURES.mkdir(parents=True, exist_ok=True)
-    fig.savefig(FIGURES / "adaptation_gait_cycle.png", dpi=100)
-    print(f"wrote {FIGURES / 'adaptation_gait_cycle.png'}")
+    figure = FIGURES / f"adaptation_gait_cycle{'_reference' if args.reference else ''}.png"
+    fig.savefig(figure, dpi=100)
+    print(f"wrote {figure}")
 
 
 def main() -> None:
@@ -303,20 +357,28 @@ def main() -> None:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("speed-variant")
     p.add_argument("run")
-    p.add_argument("--variant", help="name of the variant file to write (not with --list)")
+    p.add_argument("--variant", help="name of the variant file to write (not with --list); without it "
+                   "the chosen candidate goes to RUN/variant.json only (study (c)'s adapted gains)")
     p.add_argument("--max-candidates", type=int, default=40)
     p.add_argument("--list", type=int, default=0, metavar="N",
                    help="walk the N best candidates and print them; write no variant")
+    p.add_argument("--no-reference", action="store_true",
+                   help="do not check the chosen candidate with the reference integrator (RK4, 25 µs)")
     p.set_defaults(func=cmd_speed_variant)
     sub.add_parser("cot-speed").set_defaults(func=cmd_cot_speed)
     p = sub.add_parser("hilo-check")
     p.add_argument("run")
+    p.add_argument("--reference", action="store_true",
+                   help="walk the unassisted baseline, the optimum and every sweep point with the "
+                   "reference integrator (RK4, 25 µs)")
     p.set_defaults(func=cmd_hilo_check)
     p = sub.add_parser("adaptation")
     p.add_argument("profile_run")
     p.add_argument("adapted_run")
     p.add_argument("--duration", type=float, default=60.0)
     p.add_argument("--window-start", type=float, default=4.0)
+    p.add_argument("--reference", action="store_true",
+                   help="walk the four conditions with the reference integrator (RK4, 25 µs)")
     p.set_defaults(func=cmd_adaptation)
     args = parser.parse_args()
     args.func(args)
