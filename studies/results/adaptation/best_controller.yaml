@@ -2,11 +2,14 @@
 /**:
   ros__parameters:
     joint: ankle_plantarflexion
-    peak_torque_nm_per_kg: 0.1725721758381513
+    peak_torque_nm_per_kg: 0.16966401617065185
     body_mass_kg: 80.0
-    peak_time_fraction: 0.5338395056342751
-    rise_time_fraction: 0.2373225209020323
-    fall_time_fraction: 0.07599942424411496
+    peak_time_fraction: 0.5151682863467492
+    rise_time_fraction: 0.1966589746968488
+    fall_time_fraction: 0.11331324008624777
     n_strides: 3
     heel_strike_detector: sim
     torque_limit_nm: 200.0
+    phase_estimator: heel_strike
+    portrait_window_s: 2.0
+    portrait_phase_offset: 0.0496

@@ -8,10 +8,10 @@ walk:
   duration_s: 10.0
   controller: time_profile
   controller_params:
-    peak_torque_nm_per_kg: 0.1725721758381513
-    peak_time_fraction: 0.5338395056342751
-    rise_time_fraction: 0.2373225209020323
-    fall_time_fraction: 0.07599942424411496
+    peak_torque_nm_per_kg: 0.16966401617065185
+    peak_time_fraction: 0.5151682863467492
+    rise_time_fraction: 0.1966589746968488
+    fall_time_fraction: 0.11331324008624777
     torque_limit_nm: 200.0
 variables:
   model:
