@@ -42,10 +42,23 @@ from .state import (
 
 
 @core_function
-def _add_joint_terms(K, D, gi, gj, si, sj, k_phi, d_phi):
-    """Add ∂M/∂φ, ∂M/∂φ̇ of a joint φ = sᵢ·q[gi] + sⱼ·q[gj] + const to K and D."""
-    idx = (gi, gj)
-    sgn = (si, sj)
+def joint_indices(leg, j):
+    """(p, n) with φ_j = q[p] − q[n] + const (``body.joint_angles``; the torque's generalized
+    force is +M on q[p], −M on q[n], ``body.add_joint_torques``)."""
+    b = LEG_BASE[leg]
+    if j == 0:
+        return b + 2, b + 3  # ankle: shank − foot
+    if j == 1:
+        return b + 2, b  # knee: shank − thigh
+    return IA_HAT, b  # hip: HAT − thigh
+
+
+@core_function
+def _add_joint_terms(K, D, leg, joint, k_phi, d_phi):
+    """Add ∂M/∂φ, ∂M/∂φ̇ of joint ``joint`` of ``leg`` (φ = q[p] − q[n] + const,
+    :func:`joint_indices`) to K and D."""
+    idx = joint_indices(leg, joint)
+    sgn = (1.0, -1.0)
     for a in range(2):
         for b in range(2):
             K[idx[a], idx[b]] += sgn[a] * sgn[b] * k_phi
@@ -123,11 +136,11 @@ def stiff_jacobian(y, z, C, W, K, D, ce_diag):
         j = 3 * leg
         # ankle φ = a_shank − a_foot; knee φ = a_shank − a_thigh + π; hip φ = a_hat − a_thigh + π
         ka, da = _limit_derivatives(W.phi[j], W.phi_rate[j], C.ankle_lo, C.ankle_hi, C.c_lim, C.w_lim)
-        _add_joint_terms(K, D, b + 2, b + 3, 1.0, -1.0, ka, da)
+        _add_joint_terms(K, D, leg, 0, ka, da)
         kk, dk = _limit_derivatives(W.phi[j + 1], W.phi_rate[j + 1], nan, C.knee_hi, C.c_lim, C.w_lim)
-        _add_joint_terms(K, D, b + 2, b, 1.0, -1.0, kk, dk)
+        _add_joint_terms(K, D, leg, 1, kk, dk)
         kh, dh = _limit_derivatives(W.phi[j + 2], W.phi_rate[j + 2], nan, C.hip_hi, C.c_lim, C.w_lim)
-        _add_joint_terms(K, D, IA_HAT, b, 1.0, -1.0, kh, dh)
+        _add_joint_terms(K, D, leg, 2, kh, dh)
         # pressure sheet F = −k·dx·(1 + sgn(dx)·ḋx/v)
         dxs = y[IQ + b + 1]
         rate = y[IQD + b + 1]
@@ -135,9 +148,8 @@ def stiff_jacobian(y, z, C, W, K, D, ce_diag):
         K[b + 1, b + 1] += -C.k_sheet * (1.0 + sg * rate / C.v_sheet)
         D[b + 1, b + 1] += -C.k_sheet * abs(dxs) / C.v_sheet
         if C.dev_on != 0.0:  # device interface τ_s = k·(θ_a − φ) + d·(θ̇_a − φ̇) on each joint
-            _add_joint_terms(K, D, b + 2, b + 3, 1.0, -1.0, -C.dev_k[j], -C.dev_d[j])
-            _add_joint_terms(K, D, b + 2, b, 1.0, -1.0, -C.dev_k[j + 1], -C.dev_d[j + 1])
-            _add_joint_terms(K, D, IA_HAT, b, 1.0, -1.0, -C.dev_k[j + 2], -C.dev_d[j + 2])
+            for joint in range(3):
+                _add_joint_terms(K, D, leg, joint, -C.dev_k[j + joint], -C.dev_d[j + joint])
     for i in range(14):
         m = i % 7
         l_ce = y[ILCE + i]
@@ -161,18 +173,6 @@ def device_blocks(y, C, out_ab):
         slope = C.dev_fc[j] * (1.0 - t * t) / C.dev_v_eps[j] if C.dev_v_eps[j] > 0.0 else 0.0
         out_ab[1, j, 0] = -C.dev_k[j] * inv_j
         out_ab[1, j, 1] = -(C.dev_d[j] + C.dev_fv[j] + slope) * inv_j
-
-
-@core_function
-def joint_indices(leg, j):
-    """(p, n) with φ_j = q[p] − q[n] + const (``body.joint_angles``; the torque's generalized
-    force is +M on q[p], −M on q[n], ``body.add_joint_torques``)."""
-    b = LEG_BASE[leg]
-    if j == 0:
-        return b + 2, b + 3  # ankle: shank − foot
-    if j == 1:
-        return b + 2, b  # knee: shank − thigh
-    return IA_HAT, b  # hip: HAT − thigh
 
 
 @core_function
