@@ -3,7 +3,7 @@
     .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.35 --variant speed_1.35
     .venv/bin/python studies/evaluate_studies.py speed-variant studies/results/speed_1.6_stage4 --list 3
     .venv/bin/python studies/evaluate_studies.py cot-speed
-    .venv/bin/python studies/evaluate_studies.py hilo-check studies/results/ankle_profile [--reference]
+    .venv/bin/python studies/evaluate_studies.py hilo-check studies/results/ankle_profile [--reference | --robust]
     .venv/bin/python studies/evaluate_studies.py adaptation studies/results/ankle_profile studies/results/adaptation [--reference]
 
 ``speed-variant`` walks the run's candidates for 120 s, best total first, and ships the first
@@ -16,7 +16,8 @@ result (study (c)'s adapted gains of the old default fell at 16 s with the refer
 ``cot-speed`` plots the cost of transport of Geyer's gains and of the variants against speed
 beside the human values of the literature. ``hilo-check`` walks the best ankle profile with
 ``benchmarks/assist_sweep.py``'s protocol (45 s, window 12-45 s) beside every sweep point in
-the same speed band. ``adaptation`` walks the four conditions of study (c) for 60 s and
+the same speed band (``--robust``: a walk counts as in the band only if it does not fall
+with the reference integrator either, the rule of ``speed-variant``). ``adaptation`` walks the four conditions of study (c) for 60 s and
 plots what changed in the gait and the muscles; its adapted gains are the candidate that
 ``speed-variant RUN`` (without ``--variant``) chose for the adaptation run, if it was run. Results are docs/optimization_results.md.
 """
@@ -226,8 +227,11 @@ def cmd_hilo_check(args: argparse.Namespace) -> None:
             continue
         for value in s.values:
             candidates.append((f"sweep {s.parameter} = {value:g}", {**s.fixed, s.parameter: value}))
-    print("| walk | fell | speed m/s | Δspeed % | in band | CoT J/(kg·m) | ΔCoT % |")
-    print("|---|---|---|---|---|---|---|")
+    robust = args.robust and not args.reference
+    reference_params = load_parameters(overrides=REFERENCE_INTEGRATION) if robust else None
+    print("| walk | fell | speed m/s | Δspeed % | in band | CoT J/(kg·m) | ΔCoT % |"
+          + (" falls with the reference |" if robust else ""))
+    print("|---|---|---|---|---|---|---|" + ("---|" if robust else ""))
     for label, overrides in candidates:
         result, _ = sweep.assisted_walk(params, "time_profile", overrides, duration)
         c = compare_walks(baseline, result, start_after_s=window)
@@ -235,17 +239,28 @@ def cmd_hilo_check(args: argparse.Namespace) -> None:
         cot = c["change"]["metabolic_cost_of_transport_j_per_kg_m"]
         fell = c["fall"]["assisted_fell"]
         inside = (not fell) and band[0] <= speed <= band[1]
-        rows.append((label, inside, cot["assisted"]))
+        ref_cell, ref_fell = "", False
+        if robust and inside:  # only a walk in the band can count; the others need no check
+            ref = sweep.assisted_walk(reference_params, "time_profile", overrides, duration)[0]
+            ref_fell = bool(ref.fell)
+            ref_cell = f" {ref.fall_time_s:.1f} s |" if ref_fell else " no |"
+        elif robust:
+            ref_cell = " – |"
+        rows.append((label, inside, cot["assisted"], inside and not ref_fell))
         print(f"| {label} | {'yes' if fell else 'no'} | {speed:.4f} | "
               f"{c['change']['mean_speed_mps']['delta_percent']:+.1f} | {'yes' if inside else 'no'} | "
-              f"{cot['assisted']:.4f} | {cot['delta_percent']:+.1f} |", flush=True)
-    best_row = rows[0]
-    in_band = [r for r in rows[1:] if r[1]]
-    beaten = all(best_row[2] <= r[2] for r in in_band)
+              f"{cot['assisted']:.4f} | {cot['delta_percent']:+.1f} |{ref_cell}", flush=True)
     print(f"\noptimised profile: {best}")
-    print(f"in band: {'yes' if best_row[1] else 'NO'}; CoT {best_row[2]:.4f} vs the best in-band sweep point "
-          f"{min((r[2] for r in in_band), default=math.nan):.4f} ({len(in_band)} in band): "
-          f"{'at least as good as every one' if beaten and best_row[1] else 'NOT better than all'}")
+    verdicts = [(1, "in the band")]
+    if robust:
+        verdicts.append((3, "in the band and walking with the reference (RK4 25 µs)"))
+    for column, meaning in verdicts:
+        best_row = rows[0]
+        in_band = [r for r in rows[1:] if r[column]]
+        beaten = all(best_row[2] <= r[2] for r in in_band)
+        print(f"{meaning}: optimum {'yes' if best_row[column] else 'NO'}; CoT {best_row[2]:.4f} vs the best such "
+              f"sweep point {min((r[2] for r in in_band), default=math.nan):.4f} ({len(in_band)} of them): "
+              f"{'at least as good as every one' if beaten and best_row[column] else 'NOT better than all'}")
 
 
 # ---- (c) adaptation -------------------------------------------------------------------------
@@ -371,6 +386,9 @@ def main() -> None:
     p.add_argument("--reference", action="store_true",
                    help="walk the unassisted baseline, the optimum and every sweep point with the "
                    "reference integrator (RK4, 25 µs)")
+    p.add_argument("--robust", action="store_true",
+                   help="also walk every walk that is in the band with the reference and count it "
+                   "only if it does not fall there (the rule of speed-variant)")
     p.set_defaults(func=cmd_hilo_check)
     p = sub.add_parser("adaptation")
     p.add_argument("profile_run")

@@ -1,0 +1,48 @@
+name: ankle_profile_45s_large
+description: "The four Zhang et al. (2017) parameters of the time_profile ankle plantarflexion\
+  \ assistance (peak torque, peak time, rise time, fall time) for minimum metabolic\
+  \ cost of transport, with the speed held within \xB13 % of the unassisted walker's\
+  \ (1.3562 m/s over 12-45 s of a 45 s walk with Geyer's gains: band 1.3155-1.3969\
+  \ m/s). 45 s walks, figures over 12-45 s: benchmarks/assist_sweep.py's protocol.\n"
+walk:
+  params: simulink
+  duration_s: 45.0
+  controller: time_profile
+  controller_params:
+    torque_limit_nm: 200.0
+variables:
+  controller:
+    peak_torque_nm_per_kg:
+      low: 0.0
+      high: 1.0
+      start: 0.25
+    peak_time_fraction:
+      low: 0.35
+      high: 0.65
+      start: 0.504
+    rise_time_fraction:
+      low: 0.1
+      high: 0.4
+      start: 0.233
+    fall_time_fraction:
+      low: 0.05
+      high: 0.25
+      start: 0.123
+objective:
+  window_start_s: 12.0
+  terms:
+    cost_of_transport: 1.0
+    speed:
+      weight: 100.0
+      min_mps: 1.3155
+      max_mps: 1.3969
+    fall:
+      weight: 100.0
+      base: 1000.0
+cma:
+  population: 16
+  sigma0: 0.15
+  generations: 40
+  tolfun: 0.0001
+  tolx: 0.0001
+  seed: 1
