@@ -305,9 +305,16 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
     profile = _profile_params(args.profile_run)
     adapted_run = run_from_folder(args.adapted_run)
     adapted_values, adapted_source = validated_values(args.adapted_run)
+    if args.unassisted_run:  # another run of study (a)'s SPEC (e.g. another seed), not the shipped variant
+        unassisted_run = run_from_folder(args.unassisted_run)
+        unassisted_values, unassisted_source = validated_values(args.unassisted_run)
+        reoptimised = params("simulink", unassisted_run.spec.model_overrides(unassisted_values))
+        reoptimised_name = f"unassisted, re-optimised ({unassisted_run.spec.name})"
+    else:
+        reoptimised, reoptimised_name, unassisted_source = params("speed_1.35"), "unassisted, re-optimised (speed_1.35)", "the shipped speed_1.35 variant"
     conditions = {
         "unassisted, Geyer's gains": (params("simulink"), None),
-        "unassisted, re-optimised (speed_1.35)": (params("speed_1.35"), None),
+        reoptimised_name: (reoptimised, None),
         "assisted, Geyer's gains": (params("simulink"), profile),
         "assisted, adapted gains": (params("simulink", adapted_run.spec.model_overrides(adapted_values)),
                                     profile),
@@ -316,7 +323,7 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
     window = args.window_start
     print(f"{args.duration:g} s walks, figures over {window:g}-{args.duration:g} s; profile {profile}; "
           f"integration: {'the reference, RK4 25 µs' if args.reference else 'the default'}; "
-          f"adapted gains: {adapted_source}")
+          f"adapted gains: {adapted_source}; re-optimised unassisted gains: {unassisted_source}")
     print("| condition | fell | speed m/s | CoT J/(kg·m) | metabolic power W/kg | stride s | stride m |")
     print("|---|---|---|---|---|---|---|")
     for name, r in results.items():
@@ -338,8 +345,8 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
         for g in ("hip", "knee", "ankle"):
             m = groups[g]["metabolic_cost_j_per_kg_m"]
             print(f"  {g}: metabolic share {m['unassisted']:.3f} → {m['assisted']:.3f} ({m['delta_percent']:+.1f} %)")
-    print("\nreflex parameters, speed_1.35 → adapted:")
-    base = load_parameters("speed_1.35")
+    print(f"\nreflex parameters, {reoptimised_name.split('(')[1].rstrip(')')} → adapted:")
+    base = reoptimised
     for v in adapted_run.spec.variables:
         new = adapted_values[v.name]
         print(f"  {v.key}: {base[v.key]:.4g} → {new:.4g} ({100 * (new - base[v.key]) / abs(base[v.key]):+.1f} %)")
@@ -362,7 +369,7 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
     axes.flat[0].legend(fontsize=7)
     fig.tight_layout()
     FIGURES.mkdir(parents=True, exist_ok=True)
-    figure = FIGURES / f"adaptation_gait_cycle{'_reference' if args.reference else ''}.png"
+    figure = FIGURES / f"adaptation_gait_cycle{'_reference' if args.reference else ''}{args.figure_suffix}.png"
     fig.savefig(figure, dpi=100)
     print(f"wrote {figure}")
 
@@ -397,6 +404,10 @@ def main() -> None:
     p.add_argument("--window-start", type=float, default=4.0)
     p.add_argument("--reference", action="store_true",
                    help="walk the four conditions with the reference integrator (RK4, 25 µs)")
+    p.add_argument("--unassisted-run", metavar="RUN",
+                   help="the re-optimised unassisted gains from this run of study (a) (its "
+                   "speed-variant choice) instead of the shipped speed_1.35 variant")
+    p.add_argument("--figure-suffix", default="", help="appended to the figure's file name")
     p.set_defaults(func=cmd_adaptation)
     args = parser.parse_args()
     args.func(args)
