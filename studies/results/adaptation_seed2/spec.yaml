@@ -1,0 +1,75 @@
+name: adaptation_seed2
+description: "Reflex gains re-optimised with the ankle profile of study (b) on: the\
+  \ wearer's adaptation to the device. Same 13 reflex parameters, bounds, start (Geyer's\
+  \ gains), objective and speed band (1.35 \xB1 0.05 m/s) as the speed_1.35 variant;\
+  \ 10 s walks, figures over 4-10 s.\n"
+walk:
+  params: simulink
+  duration_s: 10.0
+  controller: time_profile
+  controller_params:
+    peak_torque_nm_per_kg: 0.16966401617065185
+    peak_time_fraction: 0.5151682863467492
+    rise_time_fraction: 0.1966589746968488
+    fall_time_fraction: 0.11331324008624777
+    torque_limit_nm: 200.0
+variables:
+  model:
+    reflexes.gain_sol:
+    - 0.6
+    - 1.8
+    reflexes.gain_gas:
+    - 0.55
+    - 1.65
+    reflexes.gain_vas:
+    - 0.6
+    - 1.8
+    reflexes.gain_ta_length:
+    - 0.55
+    - 1.65
+    reflexes.gain_sol_ta:
+    - 0.2
+    - 0.6
+    reflexes.trunk_gain_p:
+    - 0.95493
+    - 2.86479
+    reflexes.trunk_gain_d:
+    - 0.1
+    - 0.3
+    reflexes.gain_hfl_length:
+    - 0.25
+    - 0.75
+    reflexes.gain_ham_hfl_length:
+    - 2
+    - 6
+    reflexes.gain_lean:
+    - 0.572958
+    - 1.71887
+    reflexes.gain_ham_swing:
+    - 0.325
+    - 0.975
+    reflexes.gain_glu_swing:
+    - 0.25
+    - 0.75
+    reflexes.trunk_reference_lean_deg:
+    - 0.0
+    - 12.0
+objective:
+  window_start_s: 4.0
+  terms:
+    cost_of_transport: 1.0
+    speed:
+      weight: 100.0
+      target_mps: 1.35
+      tolerance_mps: 0.05
+    joint_limit_torque: 0.01
+    fall:
+      weight: 100.0
+      base: 1000.0
+cma:
+  population: 16
+  sigma0: 0.03
+  generations: 40
+  tolfun: 0.0001
+  tolx: 0.0001
+  seed: 2
