@@ -83,4 +83,4 @@ def test_bad_input_exit_code_2(tmp_path):
     assert [c.name for c in children] == ["walker"] and f"record:={bag}" in children[-1].args
     children = plan(parser.parse_args(["--record", str(bag), "--recorder", "node"]))
     assert [c.name for c in children] == ["recorder", "walker"]
-    assert f"bag:={bag}" in children[0].args and "wait_for_subscribers:=1" in children[-1].args
+    assert f"bag:={bag}" in children[0].args and "wait_for_node:=recorder" in children[-1].args

@@ -77,9 +77,9 @@ def _channels(bag: Path) -> dict[str, tuple[str, str, str]]:
     }
 
 
-def _first_index(sent: list, received: list, topic: str, late_limit: int = 1000) -> int:
+def _first_index(sent: list, received: list, topic: str, late_limit: int) -> int:
     """Index in ``sent`` of the recorder's first message of ``topic``, found by its stamp; it
-    must be within the first ``late_limit`` messages (1 s at 1 kHz)."""
+    must be within the first ``late_limit`` messages."""
     stamps = [t for t, _ in sent]
     assert received and received[0][0] in stamps, f"{topic}: the recorder's first message is not the walker's"
     first = stamps.index(received[0][0])
@@ -99,7 +99,7 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
     rec = ros_procs.spawn(RECORDER + ["-p", f"bag:={node_bag}"])
     ros_procs.wait_for_line(rec, "recording to", timeout_s=60)
     ctrl = ros_procs.spawn(CONTROLLER)
-    walker = ros_procs.spawn(walker_args(real_time_factor=1.0, duration=3.0, wait_for_subscribers=1,
+    walker = ros_procs.spawn(walker_args(real_time_factor=1.0, duration=3.0, wait_for_node="recorder",
                                          record=str(walker_bag)))
     assert walker.wait(timeout=120) == 0, ros_procs.output(walker)
     time.sleep(0.5)  # the recorder receives the last ticks
@@ -122,17 +122,17 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
                                         "/walker/assist_torque"}
     for topic in KHZ_TOPICS:  # the walker's bag: every tick 0 .. 3 s
         assert [t for t, _ in mine[topic]] == [k * TICK_NS for k in range(3001)], topic
-    # the recorder's: the same messages without a gap, from its first one up to where it was
-    # stopped (on a loaded machine it may lag behind the walker by more than the 0.5 s it gets
-    # after the walker's end). Its first one is t = 0 unless discovery was late: the walker
-    # starts when every state topic has a subscriber, and the controller's subscription to a
-    # topic may be matched before the recorder's (a CI run under load lost 137 ticks so).
+    # the recorder's: the same messages from t = 0 on without a gap, up to where it was stopped
+    # (on a loaded machine it may lag behind the walker by more than the 0.5 s it gets after
+    # the walker's end). From t = 0 because the walker waited for the recorder's subscriptions
+    # (wait_for_node): with wait_for_subscribers=1 the controller's counted for joint_states
+    # before the recorder's was matched, and a CI run under load lost 137 ticks so.
     for topic in KHZ_TOPICS:  # fixed-size CDR, a multiple of 4 bytes: no padding
-        first = _first_index(mine[topic], theirs[topic], topic)
+        first = _first_index(mine[topic], theirs[topic], topic, late_limit=0)
         assert len(theirs[topic]) > 2000, f"{topic}: the recorder got {len(theirs[topic])} ticks"
         assert theirs[topic] == mine[topic][first:first + len(theirs[topic])], f"{topic}: the two bags differ"
     status, their_status = mine["/walker/status"], theirs["/walker/status"]
-    first = _first_index(status, their_status, "/walker/status")
+    first = _first_index(status, their_status, "/walker/status", late_limit=0)
     status = status[first:]
     assert [t for t, _ in their_status] == [t for t, _ in status][:len(their_status)]
     assert all(_same_payload(r, s) for (_, s), (_, r) in zip(status, their_status))
@@ -145,7 +145,8 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
     answers = mine["/walker/assist_torque"]
     assert len(answers) > 1000
     received = theirs["/walker/assist_torque"]
-    answers = answers[_first_index(answers, received, "/walker/assist_torque"):]
+    # the controller starts after the recorder, so the recorder hears its first answer
+    answers = answers[_first_index(answers, received, "/walker/assist_torque", late_limit=0):]
     assert received[:len(answers)] == answers[:len(received)]
     late = [t for t, _ in received[len(answers):]]
     assert all(t >= 3.0e9 - 0.1e9 for t in late), f"answers missing before the end: {late[:5]}"
@@ -162,6 +163,15 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
             assert _distinct(qos) == _distinct(recorders[topic][2]), topic
         else:
             assert qos == recorders[topic][2], topic
+
+
+def test_walker_waits_for_the_node_it_is_told_to(ros_procs) -> None:
+    walker = ros_procs.spawn(walker_args(real_time_factor=0.0, duration=0.5, wait_for_node="nobody"))
+    ros_procs.wait_for_line(walker, "and node 'nobody' on every state topic", timeout_s=120)
+    time.sleep(2.0)  # a walker that did not wait would have walked its 0.5 s by now
+    assert walker.poll() is None, ros_procs.output(walker)
+    assert "walking from t = 0" not in ros_procs.output(walker)
+    stop_process(walker)
 
 
 def test_free_running_walker_records_every_tick_of_the_headless_walk(ros_procs, tmp_path: Path) -> None:

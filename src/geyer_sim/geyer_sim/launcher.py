@@ -8,9 +8,8 @@ Python, no sourcing): with ``--record DIR`` the walker records its own topics an
 assistance it receives (``-p record:=DIR``, :mod:`geyer_sim.nodes.walker_bag`: the same
 bag as the recorder node's at a fraction of the CPU), or with ``--recorder node`` the
 recorder node is started first (every topic under ``/walker``; the walker then waits
-until every state topic has a subscriber and 0.5 s more, so the bag usually starts at t = 0:
-a controller's subscription may count before the recorder's is matched, and a loaded
-machine can cost the recorder the first ticks); then the controller (``afo``,
+until the recorder subscribes to every state topic, ``wait_for_node:=recorder``, and 0.5 s
+more, so the bag starts at t = 0); then the controller (``afo``,
 ``time_profile``, ``myoelectric``, ``impedance``, ``neuromuscular`` or ``package.module:Class``, run by :mod:`assist_controllers.nodes.controller` (the ``controller`` executable);
 with ``--lockstep`` the walker waits for its answer every tick), then the walker. Every
 child runs in its own process group and gets SIGTERM if the launcher dies
@@ -246,7 +245,7 @@ def plan(args: argparse.Namespace) -> list[Child]:
     walker = [py, "-m", "geyer_sim.nodes.walker", "--ros-args",
               "-p", f"real_time_factor:={float(args.rtf)}", "-p", f"duration:={float(args.duration)}"]
     if record_node:
-        walker += ["-p", "wait_for_subscribers:=1"]
+        walker += ["-p", "wait_for_node:=recorder"]
     elif args.record is not None:
         walker += ["-p", f"record:={args.record.resolve()}"]
     if args.lockstep:

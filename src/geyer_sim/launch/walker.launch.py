@@ -7,8 +7,8 @@ arguments, then ``walker_params``), optionally a controller (``assist_controller
 any registry name or ``package.module:Class``, parameters from ``controller_params``) and,
 with ``record:=DIR``, a recording: by default the walker writes its own topics and the
 assistance it receives (walker parameter ``record``); with ``recorder:=node`` the recorder
-node does (every topic under ``/walker``; the walker then waits until it is subscribed, so
-the bag starts at t = 0). For ``ros2 bag record`` instead, start the walker with
+node does (every topic under ``/walker``; the walker then waits until the recorder
+subscribes to every state topic, ``wait_for_node``, so the bag starts at t = 0). For ``ros2 bag record`` instead, start the walker with
 ``wait_for_subscribers:=1`` in ``walker_params``. ``walker_params`` / ``controller_params`` are ROS parameter files
 (``/**: {ros__parameters: {on_fall: reset}}``), the counterpart of ``geyer-sim launch
 --param`` / ``--controller-param``.
@@ -100,7 +100,7 @@ def _nodes(context, *args, **kwargs):
         if recorder == "node":
             actions.append(Node(package="geyer_sim", executable="recorder", name="recorder",
                                 parameters=[{"bag": record}], output="screen"))
-            params["wait_for_subscribers"] = 1
+            params["wait_for_node"] = "recorder"
         else:
             params["record"] = record
     if controller:

@@ -150,6 +150,7 @@ class WalkerConfig:
     record: str = ""
     record_compression: str = "zstd"
     device_file: str = ""
+    wait_for_node: str = ""
 
 
 def build_simulation(cfg: WalkerConfig, log: Any = None) -> Any:
@@ -346,6 +347,9 @@ class WalkerNode(Node):
         wait_subs = d("wait_for_subscribers", 0, c.int_descriptor(
             "before the first tick, wait until every state topic has this many subscribers "
             "(e.g. a recorder), then 0.5 s more", 0, 100)).value
+        wait_node = d("wait_for_node", "", c.string_descriptor(
+            "before the first tick, wait until the node of this name (e.g. recorder, or "
+            "/ns/recorder) subscribes to every state topic, then 0.5 s more; empty = do not")).value
         if on_fall not in ON_FALL:
             raise ValueError(f"on_fall: got {on_fall!r}, allowed: one of {', '.join(ON_FALL)}")
         sources = tuple(s for s in sources if s)
@@ -358,7 +362,7 @@ class WalkerNode(Node):
             assist_limits_nm=tuple(limits), assist_timeout_s=a_timeout, duration_s=duration,
             on_fall=on_fall, markers_rate_hz=markers, status_rate_hz=status,
             wait_for_subscribers=wait_subs, record=record, record_compression=record_compression,
-            device_file=device_file,
+            device_file=device_file, wait_for_node=wait_node,
         )
 
     def _on_set_parameters(self, params: list) -> Any:
@@ -543,7 +547,7 @@ class WalkerNode(Node):
         self.executor_ = executor
         self._stop = stop
         state = self._restart()
-        if self.cfg.lockstep or self.cfg.wait_for_subscribers:
+        if self.cfg.lockstep or self.cfg.wait_for_subscribers or self.cfg.wait_for_node:
             self._wait_for_peers()
             # a line harnesses can wait for: stamps and pacing start here, not at start-up
             self.get_logger().info("peers matched: walking from t = 0")
@@ -677,6 +681,7 @@ class WalkerNode(Node):
         self.get_logger().info(
             f"waiting for {need_pubs} assist_torque publishers (and a joint_states reader) and "
             f"{need_subs} subscribers per state topic"
+            + (f" and node {self.cfg.wait_for_node!r} on every state topic" if self.cfg.wait_for_node else "")
         )
         while not self._stop.requested:
             pubs = self.sub_assist.get_publisher_count()
@@ -685,7 +690,8 @@ class WalkerNode(Node):
             if self.device is not None:  # device's measurements (remapped)
                 readers += self.device.pub_joints.get_subscription_count()
             lockstep_ok = not self.cfg.lockstep or (pubs >= need_pubs and readers >= 1)
-            if lockstep_ok and subs >= self.cfg.wait_for_subscribers:
+            node_missing = [p.topic_name for p in state_pubs if not self._node_subscribes(p.topic_name)]
+            if lockstep_ok and subs >= self.cfg.wait_for_subscribers and not node_missing:
                 break
             self._spin(SPIN_SLICE_S)
             if time.perf_counter() - last_log > 5.0:
@@ -693,11 +699,29 @@ class WalkerNode(Node):
                 self.get_logger().info(
                     f"still waiting: {pubs} of {need_pubs} assist_torque publishers, "
                     f"{subs} of {need_subs} subscribers"
+                    + (f", node {self.cfg.wait_for_node!r} not on {', '.join(node_missing)}" if node_missing else "")
                 )
         end = time.perf_counter() + DISCOVERY_SETTLE_S
         while not self._stop.requested and time.perf_counter() < end:
             self._spin(min(SPIN_SLICE_S, max(0.0, end - time.perf_counter())))
         self.stats = LoopStats()  # count from the first tick
+
+    def _node_subscribes(self, topic: str) -> bool:
+        """Whether the node ``wait_for_node`` (a name, or a fully qualified /ns/name) has a
+        subscription on ``topic`` in the ROS graph (true when no node is waited for).
+
+        The graph shows a subscription when discovery brings it, which is also when the
+        publisher matches it; the 0.5 s that follow cover the reliable handshake."""
+        want = self.cfg.wait_for_node
+        if not want:
+            return True
+        for info in self.get_subscriptions_info_by_topic(topic):
+            name = info.node_name
+            if want.startswith("/"):
+                name = info.node_namespace.rstrip("/") + "/" + info.node_name
+            if name == want:
+                return True
+        return False
 
     def _idle(self, state: TickState) -> None:
         """Paused or holding: serve callbacks, publish status at status_rate (wall)."""
