@@ -42,10 +42,10 @@ import time
 
 import numpy as np
 from geyer_sim.analysis.gait import summarise
+from geyer_sim.model.parameters import REFERENCE_INTEGRATION as REFERENCE
 from geyer_sim.model.parameters import load_parameters
 from geyer_sim.model.simulation import Simulation
 
-REFERENCE = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}
 TARGET_RTF = 60.0  # issue 10 item 2 (issue 2 asked for 20)
 TARGET_SPEEDUP = 3.0  # issue 10 item 2: new default against the old, --baseline
 TARGET_COLD_START_S = 20.0  # issue 10 item 4: empty numba cache

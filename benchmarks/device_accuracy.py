@@ -57,11 +57,11 @@ import numpy as np
 from assist_controllers.lib import as_assist_hook, get_controller_class
 from geyer_sim.analysis.gait import summarise
 from geyer_sim.model.device import SHIPPED, integration_with_device, load_device
+from geyer_sim.model.parameters import REFERENCE_INTEGRATION as REFERENCE
 from geyer_sim.model.parameters import load_parameters, parse_value
 from geyer_sim.model.simulation import Simulation
 from geyer_sim.model.state import IQD, NQ
 
-REFERENCE = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}
 REFINED = {"integration.integrator": "rk4", "integration.dt_s": 1.25e-5}
 CONTROLLER_OF = {"hip_exo": "afo", "ankle_exo": "time_profile", "ankle_emulator": "time_profile"}
 SHORT_STRIDE_S = 0.6

@@ -39,7 +39,7 @@ from geyer_sim.analysis.comparison import compare_walks
 from geyer_sim.analysis.gait import summarise
 from geyer_sim.analysis.gait_cycle import normalise_to_cycle, stance_edges_s
 from geyer_sim.analysis.gait_data import from_simulation_result
-from geyer_sim.model.parameters import load_parameters
+from geyer_sim.model.parameters import REFERENCE_INTEGRATION, load_parameters
 from geyer_sim.model.sensors import JOINT_NAMES, MUSCLE_NAMES
 from geyer_sim.model.simulation import Simulation
 from geyer_sim.optimize import read_generations, run_from_folder, simulate_candidate
@@ -55,8 +55,6 @@ VALIDATION_S = 120.0
 # net = 0.1 mL O2/(kg·m) × 20.1 J/mL ≈ 2.0 J/(kg·m), the same at every speed of its range.
 ACSM_NET_COT = 0.1 * 20.1
 ACSM_RANGE_MPS = (50 / 60, 100 / 60)
-#: The converged reference of the accuracy contract (docs/model_notes.md, "Integration").
-REFERENCE_INTEGRATION = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}
 
 
 def with_reference_integration(spec: Any) -> Any:
@@ -227,7 +225,7 @@ def cmd_hilo_check(args: argparse.Namespace) -> None:
             continue
         for value in s.values:
             candidates.append((f"sweep {s.parameter} = {value:g}", {**s.fixed, s.parameter: value}))
-    robust = args.robust and not args.reference
+    robust = args.robust
     reference_params = load_parameters(overrides=REFERENCE_INTEGRATION) if robust else None
     print("| walk | fell | speed m/s | Δspeed % | in band | CoT J/(kg·m) | ΔCoT % |"
           + (" falls with the reference |" if robust else ""))
@@ -309,9 +307,11 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
         unassisted_run = run_from_folder(args.unassisted_run)
         unassisted_values, unassisted_source = validated_values(args.unassisted_run)
         reoptimised = params("simulink", unassisted_run.spec.model_overrides(unassisted_values))
-        reoptimised_name = f"unassisted, re-optimised ({unassisted_run.spec.name})"
+        reoptimised_label = unassisted_run.spec.name
     else:
-        reoptimised, reoptimised_name, unassisted_source = params("speed_1.35"), "unassisted, re-optimised (speed_1.35)", "the shipped speed_1.35 variant"
+        reoptimised, reoptimised_label = params("speed_1.35"), "speed_1.35"
+        unassisted_source = "the shipped speed_1.35 variant"
+    reoptimised_name = f"unassisted, re-optimised ({reoptimised_label})"
     conditions = {
         "unassisted, Geyer's gains": (params("simulink"), None),
         reoptimised_name: (reoptimised, None),
@@ -345,11 +345,10 @@ def cmd_adaptation(args: argparse.Namespace) -> None:
         for g in ("hip", "knee", "ankle"):
             m = groups[g]["metabolic_cost_j_per_kg_m"]
             print(f"  {g}: metabolic share {m['unassisted']:.3f} → {m['assisted']:.3f} ({m['delta_percent']:+.1f} %)")
-    print(f"\nreflex parameters, {reoptimised_name.split('(')[1].rstrip(')')} → adapted:")
-    base = reoptimised
+    print(f"\nreflex parameters, {reoptimised_label} → adapted:")
     for v in adapted_run.spec.variables:
-        new = adapted_values[v.name]
-        print(f"  {v.key}: {base[v.key]:.4g} → {new:.4g} ({100 * (new - base[v.key]) / abs(base[v.key]):+.1f} %)")
+        old, new = reoptimised[v.key], adapted_values[v.name]
+        print(f"  {v.key}: {old:.4g} → {new:.4g} ({100 * (new - old) / abs(old):+.1f} %)")
     # gait and muscles over the gait cycle (left leg, strides in the window)
     fig, axes = plt.subplots(2, 5, figsize=(17, 6.5), sharex=True)
     panels = [("angle", j) for j in (0, 1, 2)] + [("act", MUSCLE_NAMES.index(m)) for m in
@@ -390,10 +389,11 @@ def main() -> None:
     sub.add_parser("cot-speed").set_defaults(func=cmd_cot_speed)
     p = sub.add_parser("hilo-check")
     p.add_argument("run")
-    p.add_argument("--reference", action="store_true",
-                   help="walk the unassisted baseline, the optimum and every sweep point with the "
-                   "reference integrator (RK4, 25 µs)")
-    p.add_argument("--robust", action="store_true",
+    integration = p.add_mutually_exclusive_group()
+    integration.add_argument("--reference", action="store_true",
+                             help="walk the unassisted baseline, the optimum and every sweep point with "
+                             "the reference integrator (RK4, 25 µs)")
+    integration.add_argument("--robust", action="store_true",
                    help="also walk every walk that is in the band with the reference and count it "
                    "only if it does not fall there (the rule of speed-variant)")
     p.set_defaults(func=cmd_hilo_check)

@@ -77,16 +77,6 @@ def _channels(bag: Path) -> dict[str, tuple[str, str, str]]:
     }
 
 
-def _first_index(sent: list, received: list, topic: str, late_limit: int) -> int:
-    """Index in ``sent`` of the recorder's first message of ``topic``, found by its stamp; it
-    must be within the first ``late_limit`` messages."""
-    stamps = [t for t, _ in sent]
-    assert received and received[0][0] in stamps, f"{topic}: the recorder's first message is not the walker's"
-    first = stamps.index(received[0][0])
-    assert first <= late_limit, f"{topic}: the recorder's first message came {first} messages late"
-    return first
-
-
 def _same_payload(received: bytes, sent: bytes) -> bool:
     """Fast DDS pads a payload to a multiple of 4 bytes with zeros: the recorder node gets
     the padded bytes from the wire, the walker's bag holds the bytes it published."""
@@ -128,12 +118,9 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
     # (wait_for_node): with wait_for_subscribers=1 the controller's counted for joint_states
     # before the recorder's was matched, and a CI run under load lost 137 ticks so.
     for topic in KHZ_TOPICS:  # fixed-size CDR, a multiple of 4 bytes: no padding
-        first = _first_index(mine[topic], theirs[topic], topic, late_limit=0)
         assert len(theirs[topic]) > 2000, f"{topic}: the recorder got {len(theirs[topic])} ticks"
-        assert theirs[topic] == mine[topic][first:first + len(theirs[topic])], f"{topic}: the two bags differ"
+        assert theirs[topic] == mine[topic][:len(theirs[topic])], f"{topic}: the two bags differ"
     status, their_status = mine["/walker/status"], theirs["/walker/status"]
-    first = _first_index(status, their_status, "/walker/status", late_limit=0)
-    status = status[first:]
     assert [t for t, _ in their_status] == [t for t, _ in status][:len(their_status)]
     assert all(_same_payload(r, s) for (_, s), (_, r) in zip(status, their_status))
     # markers are offered KEEP_LAST 1 (for RViz): the recorder may miss some, the walker not
@@ -145,8 +132,6 @@ def test_walker_bag_equals_the_recorder_nodes(ros_procs, tmp_path: Path) -> None
     answers = mine["/walker/assist_torque"]
     assert len(answers) > 1000
     received = theirs["/walker/assist_torque"]
-    # the controller starts after the recorder, so the recorder hears its first answer
-    answers = answers[_first_index(answers, received, "/walker/assist_torque", late_limit=0):]
     assert received[:len(answers)] == answers[:len(received)]
     late = [t for t, _ in received[len(answers):]]
     assert all(t >= 3.0e9 - 0.1e9 for t in late), f"answers missing before the end: {late[:5]}"

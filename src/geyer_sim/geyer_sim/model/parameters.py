@@ -42,6 +42,9 @@ W_METHODS = ("ros2w", "ros2w_foh")
 #: what the W-methods' matrix carries (integrator.py, stiff_jacobian.py)
 JACOBIANS = ("stiff_forces", "coupled")
 TERRAIN_KINDS = ("flat", "step", "slope")
+#: the converged reference of the default integrator's accuracy contract (docs/model_notes.md,
+#: "Integration"): RK4 at 25 µs, what benchmarks and studies compare against
+REFERENCE_INTEGRATION = {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "variant": VARIANTS,

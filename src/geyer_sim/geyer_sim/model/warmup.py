@@ -37,12 +37,11 @@ def kernels_cached(integrator: str = "ros2w_foh") -> bool | None:
 
 
 def main() -> None:
-    from .parameters import load_parameters
+    from .parameters import REFERENCE_INTEGRATION, load_parameters
     from .simulation import Simulation
 
     start = time.perf_counter()
-    for overrides in ({}, {"integration.integrator": "ros2w"},
-                      {"integration.integrator": "rk4", "integration.dt_s": 2.5e-5}):
+    for overrides in ({}, {"integration.integrator": "ros2w"}, REFERENCE_INTEGRATION):
         Simulation(load_parameters(overrides=overrides)).run(0.01)
     print(f"geyer_sim: numba kernels compiled and cached in {time.perf_counter() - start:.1f} s")
 

@@ -44,8 +44,7 @@ from rclpy.qos import (
     ReliabilityPolicy,
     qos_profile_parameter_events,
 )
-
-USE_SIM_TIME = "use_sim_time"  # rclpy's TimeSource parameter
+from rclpy.time_source import USE_SIM_TIME_NAME
 
 
 class SimTimeNode(Node):
@@ -61,7 +60,7 @@ class SimTimeNode(Node):
 
     def declare_parameter(self, name: str, value: Any = None, descriptor: Any = None,
                           ignore_override: bool = False) -> Any:
-        if name == USE_SIM_TIME and value is False and not self.has_parameter(name):
+        if name == USE_SIM_TIME_NAME and value is False and not self.has_parameter(name):
             value = True  # an override (command line, parameter file) still wins below
         return super().declare_parameter(name, value, descriptor, ignore_override)
 
