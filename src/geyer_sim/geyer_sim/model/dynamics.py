@@ -171,6 +171,15 @@ def device_derivatives(y, command_phi, C, W):
         W.dev_d_state[18 + j] = (motor - friction - delivered) / C.dev_inertia[j]
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def activation_rates(y, stim, C, dy):
+    """The activations' rows of ẏ, ȧ = (u − a)/τ_act: the only rows that depend on the
+    stimulation u, so a caller holding ẏ of the same state for another u re-evaluates only
+    these (``kernel``'s loops, the first stage of a tick)."""
+    for i in range(14):
+        dy[IACT + i] = (stim[i] - y[IACT + i]) / C.tau_act
+
+
 # NO_NRT: the hot functions that are called, not inlined (``derivatives``, the integrator
 # steps, ``kernel.observe``), and every ``compiled.core_function``, allocate nothing, so they
 # are compiled without
@@ -233,7 +242,7 @@ def derivatives(y, z, stim, assist_phi, C, W, dy):
         dy[IQD + i] = W.qdd[i]
     for i in range(14):
         dy[ILCE + i] = W.v_ce[i]
-        dy[IACT + i] = (stim[i] - y[IACT + i]) / C.tau_act
+    activation_rates(y, stim, C, dy)
     for leg in range(2):
         dy[ILOAD + leg] = (q[LEG_BASE[leg] + 1] - y[ILOAD + leg]) / C.tau_load
     if C.dev_on != 0.0:

@@ -12,7 +12,7 @@ import numpy as np
 
 from .body import copy_matrix
 from .compiled import core_function
-from .dynamics import derivatives
+from .dynamics import activation_rates, derivatives
 from .state import (
     IACT,
     ID_ANGLE,
@@ -87,7 +87,7 @@ ROS2_GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
 #   k_c,m = (r_c,m + γh·g_m·b_m·Δφ(k_q))/Λ_m.
 WBuffers = namedtuple(
     "WBuffers",
-    "k1 k2 y_stage f K D ce_diag A A_rhs Mn r err_scale piv kv dev_ab "
+    "k1 k2 y_stage f0 f K D ce_diag A A_rhs Mn r err_scale piv kv dev_ab "
     "arm_force arm_length k_tendon dv_dl_mtu kphi",
 )
 
@@ -95,7 +95,7 @@ WBuffers = namedtuple(
 def make_w_buffers(ny: int = NY) -> WBuffers:
     """W-method arrays for a state of ``ny`` components (NY, or NY_DEVICE with a device)."""
     return WBuffers(
-        k1=np.zeros(ny), k2=np.zeros(ny), y_stage=np.zeros(ny), f=np.zeros(ny),
+        k1=np.zeros(ny), k2=np.zeros(ny), y_stage=np.zeros(ny), f0=np.zeros(ny), f=np.zeros(ny),
         K=np.zeros((NQ, NQ)), D=np.zeros((NQ, NQ)), ce_diag=np.zeros(14),
         A=np.zeros((NQ, NQ)), A_rhs=np.zeros(NQ), Mn=np.zeros((NQ, NQ)), r=np.zeros(ny),
         err_scale=np.zeros(ny), piv=np.zeros(NQ, dtype=np.int64), kv=np.zeros(NQ),
@@ -240,19 +240,32 @@ def _w_solve(r, h, B, C, out_k):
 # 1999 §2): the stages are then F(t_n, y_n) and F(t_n + h, y_n + k1) (ROS2's α₂₁ = 1), i.e.
 # stage 1 with u(t_n) and stage 2 with u(t_n + h); the weights and the error estimate stay.
 # ``ros2w_step`` is this with u(t_n) at both stages: the same operations, bit for bit.
+#
+# Stage 1 and W depend on y_n, not on h, so a caller that already holds them says so with
+# ``stage1`` (the same values bit for bit, computed once):
+STAGE1_COMPUTE = 0  # evaluate F(y_n) into B.f0 and W's Jacobian blocks here
+STAGE1_HAVE_F = 1  # B.f0 is F(y_n) for some stimulation and the workspace W is that of y_n
+STAGE1_HAVE_F_AND_W = 2  # and B's Jacobian blocks are those of y_n (a retry after a rejection)
+
+
 @core_function(inline=False)  # see dynamics NO_NRT
-def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
+def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, rtol, atol_scale, stage1):
     """One ROS2 step of size h from y into y_out with stimulation ``stim_start`` at t_n and
-    ``stim_end`` at t_n + h; returns the RMS error norm (≤ 1 accepted)."""
+    ``stim_end`` at t_n + h; returns the RMS error norm (≤ 1 accepted). ``stage1``: what the
+    caller already holds (STAGE1_*)."""
     n = y.shape[0]
-    derivatives(y, z, stim_start, assist_phi, C, W, B.f)
-    copy_matrix(W.M_full, B.Mn)
-    stiff_jacobian(y, z, C, W, B.K, B.D, B.ce_diag)
-    if C.w_coupled != 0.0:
-        muscle_tendon_jacobian(y, C, W, B.K, B.arm_force, B.arm_length, B.k_tendon, B.dv_dl_mtu, B.kphi)
-        contact_geometry_jacobian(y, z, C, W, B.K)
-    if n > NY:
-        device_blocks(y, C, B.dev_ab)
+    if stage1 == STAGE1_COMPUTE:
+        derivatives(y, z, stim_start, assist_phi, C, W, B.f0)
+    else:  # the rows of the stimulation ``stim_start`` (the same expression as derivatives')
+        activation_rates(y, stim_start, C, B.f0)
+    if stage1 != STAGE1_HAVE_F_AND_W:
+        copy_matrix(W.M_full, B.Mn)
+        stiff_jacobian(y, z, C, W, B.K, B.D, B.ce_diag)
+        if C.w_coupled != 0.0:
+            muscle_tendon_jacobian(y, C, W, B.K, B.arm_force, B.arm_length, B.k_tendon, B.dv_dl_mtu, B.kphi)
+            contact_geometry_jacobian(y, z, C, W, B.K)
+        if n > NY:
+            device_blocks(y, C, B.dev_ab)
     g = ROS2_GAMMA * h
     for i in range(NQ):
         for j in range(NQ):
@@ -261,7 +274,7 @@ def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, r
         _muscle_tendon_block(B, g)
     lu_factor(B.A, B.piv)
     for i in range(n):
-        B.r[i] = h * B.f[i]
+        B.r[i] = h * B.f0[i]
     _w_solve(B.r, h, B, C, B.k1)
     for i in range(n):
         B.y_stage[i] = y[i] + B.k1[i]
@@ -279,9 +292,9 @@ def ros2w_step_ramp(y, z, stim_start, stim_end, assist_phi, h, C, W, B, y_out, r
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")  # numba IR: no compiled level of its own
-def ros2w_step(y, z, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale):
+def ros2w_step(y, z, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale, stage1=STAGE1_COMPUTE):
     """One ROS2 step of size h from y into y_out with ``stim`` held; returns the RMS error
     norm (≤ 1 accepted)."""
-    return ros2w_step_ramp(y, z, stim, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale)
+    return ros2w_step_ramp(y, z, stim, stim, assist_phi, h, C, W, B, y_out, rtol, atol_scale, stage1)
 
 

@@ -19,7 +19,14 @@ from .body import copy_vector, foot_point_state
 from .compiled import core_function
 from .contact import update_contact_mode
 from .dynamics import derivatives, ground_height, muscle_state
-from .integrator import rk4_step, ros2w_step, ros2w_step_ramp
+from .integrator import (
+    STAGE1_COMPUTE,
+    STAGE1_HAVE_F,
+    STAGE1_HAVE_F_AND_W,
+    rk4_step,
+    ros2w_step,
+    ros2w_step_ramp,
+)
 from .metabolics import muscles_metabolic_power_w
 from .muscles import force_length_factor
 from .reflexes import leg_stimulation, update_reflex_memories
@@ -180,13 +187,10 @@ def ce_force_and_fl(y, C, W, out_fce, out_fl, out_lnorm):
         out_lnorm[i] = l_norm
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")  # numba IR: inside ``observe``
-def write_row(y, z, assist_phi, t, met_power, C, W, scratch, row):
-    """The record row of state y at time t into ``row``; ``scratch`` (ny,) receives ẏ (unused).
-
-    Takes a plain scratch array rather than an integrator's buffer tuple, so that it and
-    :func:`observe` compile once for both integrators (one cold-compile signature)."""
-    derivatives(y, z, z[Z_STIM : Z_STIM + 14], assist_phi, C, W, scratch)
+@numba.njit(cache=True, inline="always", error_model="numpy")  # numba IR: inside its callers
+def write_row(y, z, assist_phi, t, met_power, stance_delayed, C, W, row):
+    """The record row of state y at time t into ``row``, from the workspace W of a
+    ``derivatives`` call at y (its muscle, joint and contact quantities)."""
     row[R_TIME] = t
     for i in range(NQ):
         row[R_Q + i] = y[IQ + i]
@@ -221,6 +225,8 @@ def write_row(y, z, assist_phi, t, met_power, C, W, scratch, row):
         row[R_DEV_DEFLECTION + j] = y[ID_ANGLE + j] - W.phi[j] if device else 0.0
         if device:
             row[R_ASSIST + j] = W.dev_delivered[j]
+    row[R_STANCE_DELAYED] = stance_delayed[0]
+    row[R_STANCE_DELAYED + 1] = stance_delayed[1]
 
 
 @core_function
@@ -250,10 +256,12 @@ def modes_differ(z_a, z_b):
 
 @numba.njit(cache=True, error_model="numpy", _nrt=False)  # see dynamics NO_NRT
 def observe(y, z, assist_phi, time_s, power, stance_delayed, C, W, scratch, last_row):
-    """Write the row of the current state (what sensors and topics report) into last_row."""
-    write_row(y, z, assist_phi, time_s, power, C, W, scratch, last_row)
-    last_row[R_STANCE_DELAYED] = stance_delayed[0]
-    last_row[R_STANCE_DELAYED + 1] = stance_delayed[1]
+    """Write the row of the current state (what sensors and topics report) into last_row;
+    ``scratch`` (ny,) receives ẏ (unused). Takes a plain scratch array rather than an
+    integrator's buffer tuple, so that it compiles once for every integrator (one cold-compile
+    signature)."""
+    derivatives(y, z, z[Z_STIM : Z_STIM + 14], assist_phi, C, W, scratch)
+    write_row(y, z, assist_phi, time_s, power, stance_delayed, C, W, last_row)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -315,6 +323,12 @@ def _step_control(err, h, h_prop, event_step_s, y, z, y_try, z_try, C, W, stats)
     return True, h_prop
 
 
+# TICK_DERIVATIVES: the adaptive loops evaluate ``derivatives`` at the end of every tick (and
+# once on entry), into W and B.f0. That one evaluation of y(t_k) serves the next tick's fall
+# check, sensors and metabolic sample (W's muscle state), the recorded row, and the first stage
+# of the tick's first step (``integrator.STAGE1_HAVE_F``; a retry after a rejection reuses B's
+# Jacobian blocks too, STAGE1_HAVE_F_AND_W). Before, the loops evaluated the same state up to
+# three times (``muscle_state``, the row's ``derivatives``, the first stage), to the same bits.
 @core_function(inline=False)  # see LOOP_NO_NRT
 def _ticks_adaptive_loop(
     y, z, buf, delayed, counters, h_state, C, W, B, assist_phi, n_ticks, met, energy_j,
@@ -332,10 +346,10 @@ def _ticks_adaptive_loop(
     n_rows = 0
     T = C.dt
     met_ticks = C.met_every  # ticks are steps of C.dt here too
+    derivatives(y, z, z[Z_STIM : Z_STIM + 14], assist_phi, C, W, B.f0)  # see TICK_DERIVATIVES
     for n in range(n_ticks):
         tick = counters[0]
-        muscle_state(y, C, W)  # sensors of the tick start; also the previous tick's fall check
-        cause = fall_cause(y, C, W)
+        cause = fall_cause(y, C, W)  # the previous tick's fall check
         if cause != FALL_NONE:
             return n, n_rows, cause
         neural_tick(y, z, buf, delayed, tick, C, W, sig)
@@ -345,20 +359,23 @@ def _ticks_adaptive_loop(
             return n, n_rows, FALL_NON_FINITE
         t = 0.0
         h_prop = h_state[0]
+        stage1 = STAGE1_HAVE_F
         while T - t > 1e-12:
             h = min(h_prop, T - t)
             err = ros2w_step(
-                y, z, z[Z_STIM : Z_STIM + 14], assist_phi, h, C, W, B, y_try, tolerance, tolerance
+                y, z, z[Z_STIM : Z_STIM + 14], assist_phi, h, C, W, B, y_try, tolerance, tolerance, stage1
             )
             accepted, h_prop = _step_control(err, h, h_prop, event_step_s, y, z, y_try, z_try, C, W, stats)
             if accepted:
                 t += h
+            stage1 = STAGE1_COMPUTE if accepted else STAGE1_HAVE_F_AND_W
         h_state[0] = min(h_prop, T)
         counters[0] = tick + 1
         stance_delayed_out[0] = delayed[SIG_STANCE]
         stance_delayed_out[1] = delayed[N_SIG_PER_LEG + SIG_STANCE]
+        derivatives(y, z, z[Z_STIM : Z_STIM + 14], assist_phi, C, W, B.f0)
         if (tick + 1) % record_every == 0 and n_rows < rows.shape[0]:
-            observe(y, z, assist_phi, (tick + 1) * T, power, stance_delayed_out, C, W, B.y_stage, rows[n_rows])
+            write_row(y, z, assist_phi, (tick + 1) * T, power, stance_delayed_out, C, W, rows[n_rows])
             n_rows += 1
     return n_ticks, n_rows, FALL_NONE
 
@@ -409,9 +426,9 @@ def _ticks_adaptive_foh_loop(
     n_rows = 0
     T = C.dt
     met_ticks = C.met_every
+    derivatives(y, z, z[Z_STIM : Z_STIM + 14], assist_phi, C, W, B.f0)  # see TICK_DERIVATIVES
     for n in range(n_ticks):
         tick = counters[0]
-        muscle_state(y, C, W)
         cause = fall_cause(y, C, W)
         if cause != FALL_NONE:
             return n, n_rows, cause
@@ -425,6 +442,7 @@ def _ticks_adaptive_foh_loop(
             stim_tick[i] = z[Z_STIM + i]
         t = 0.0
         h_prop = h_state[0]
+        stage1 = STAGE1_HAVE_F
         while T - t > 1e-12:
             h = min(h_prop, T - t)
             th0 = t / T
@@ -434,19 +452,21 @@ def _ticks_adaptive_foh_loop(
                 stim_a[i] = stim_tick[i] + th0 * du
                 stim_b[i] = stim_tick[i] + th1 * du
             err = ros2w_step_ramp(
-                y, z, stim_a, stim_b, assist_phi, h, C, W, B, y_try, tolerance, tolerance
+                y, z, stim_a, stim_b, assist_phi, h, C, W, B, y_try, tolerance, tolerance, stage1
             )
             accepted, h_prop = _step_control(err, h, h_prop, event_step_s, y, z, y_try, z_try, C, W, stats)
             if accepted:
                 t += h
+            stage1 = STAGE1_COMPUTE if accepted else STAGE1_HAVE_F_AND_W
         h_state[0] = min(h_prop, T)
         counters[0] = tick + 1
         for i in range(14):
             z[Z_STIM + i] = stim_next[i]
         stance_delayed_out[0] = delayed[SIG_STANCE]
         stance_delayed_out[1] = delayed[N_SIG_PER_LEG + SIG_STANCE]
+        derivatives(y, z, z[Z_STIM : Z_STIM + 14], assist_phi, C, W, B.f0)
         if (tick + 1) % record_every == 0 and n_rows < rows.shape[0]:
-            observe(y, z, assist_phi, (tick + 1) * T, power, stance_delayed_out, C, W, B.y_stage, rows[n_rows])
+            write_row(y, z, assist_phi, (tick + 1) * T, power, stance_delayed_out, C, W, rows[n_rows])
             n_rows += 1
     return n_ticks, n_rows, FALL_NONE
 
@@ -498,7 +518,7 @@ def advance_ticks_adaptive(
         record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
         np.empty(LOOP_SCRATCH_SIZE),
     )
-    observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, B.y_stage, last_row)
+    write_row(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, last_row)
     return result
 
 
@@ -527,5 +547,5 @@ def advance_ticks_adaptive_foh(
         record_every, rows, stance_delayed_out, tolerance, event_step_s, stats, power,
         np.empty(LOOP_SCRATCH_SIZE),
     )
-    observe(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, B.y_stage, last_row)
+    write_row(y, z, assist_phi, counters[0] * C.dt, power, stance_delayed_out, C, W, last_row)
     return result
