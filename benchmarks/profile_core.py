@@ -53,7 +53,7 @@ PARTS = (
     "whole ROS2 step",
     "tick: sensors, fall check, delays, reflexes",
     "contact-mode update + copies",
-    "record row (observe)",
+    "record row (from the tick's derivatives)",
     "metabolic sample",
     # the default's parts since issue 10's fifth session (0 counts where not used)
     "coupled W: tendon and contact terms",
@@ -115,8 +115,7 @@ def _time_part_loop(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, ro
             acc += B.k1[NQ]
         elif part == 7:
             acc += ros2w_step(y, z, stim, assist, h, C, W, B, y_out, 1e-3, 1e-3)
-        elif part == 8:
-            muscle_state(y, C, W)
+        elif part == 8:  # W is the tick-end derivatives' (kernel TICK_DERIVATIVES)
             acc += kernel.fall_cause(y, C, W)
             kernel.neural_tick(y, z, buf, delayed, 1000 + r, C, W, sig)
             acc += z[Z_STIM]
@@ -129,11 +128,10 @@ def _time_part_loop(part, reps, ys, zs, C, W, B, buf, delayed, assist, power, ro
             for i in range(z.shape[0]):
                 z[i] = z2[i]
             acc += z[0]
-        elif part == 10:
-            kernel.observe(y, z, assist, 0.0, power, delayed, C, W, B.y_stage, row)
+        elif part == 10:  # from the tick-end derivatives' W
+            kernel.write_row(y, z, assist, 0.0, power, delayed, C, W, row)
             acc += row[5]
         elif part == 11:
-            muscle_state(y, C, W)
             kernel.accumulate_metabolic_energy(y, z, C, W, met, 1e-3, power, energy, fce, fl, lnorm)
             acc += power[0]
         elif part == 12:
@@ -206,10 +204,16 @@ def main() -> None:
     h = min(sim.constants.dt, dur / acc)
     costs = part_costs_us(sim, ys, zs, args.reps, h)
     attempts = (acc + rej_err + rej_ev) / dur
-    coupled = attempts if sim.constants.w_coupled else 0.0
     foh = ticks / dur if params.integrator == "ros2w_foh" else 0.0
-    counts = [2 * attempts, None, None, None, attempts, attempts, 2 * attempts, None, ticks / dur, attempts,
-              1000.0 / 1.0, ticks / dur / sim.constants.met_every, coupled, coupled, foh]
+    # kernel TICK_DERIVATIVES: one derivatives at each tick's end is also the first stage of
+    # its next tick's first attempt; an attempt after a rejection reuses stage 1 and the
+    # Jacobian blocks. So derivatives: stage 2 of every attempt, stage 1 of the accepted steps
+    # after a tick's first, and the tick ends (acc + attempts in all); Jacobian blocks: acc.
+    jacobians = acc / dur
+    coupled = jacobians if sim.constants.w_coupled else 0.0
+    counts = [acc / dur + attempts, None, None, None, jacobians, attempts, 2 * attempts, None, ticks / dur,
+              attempts, 1000.0 / 1.0, ticks / dur / sim.constants.met_every, coupled,
+              attempts if sim.constants.w_coupled else 0.0, foh]
     print(f"\n{'part':44s} {'us each':>8s} {'per sim s':>10s} {'ms CPU/sim s':>13s}")
     budget = 0.0
     for name, cost, count in zip(PARTS, costs, counts, strict=True):

@@ -15,7 +15,7 @@ memory"), two costs dominated, and this avoids both:
 Not everything is one: LLVM-inlined, the body and muscle laws made ``dynamics.derivatives``
 ≈ 1.5× slower (the giant numba-inlined function gets two rounds of LLVM's optimiser, the
 LLVM-inlined one only the module round), so ``derivatives``' helpers (body, muscles,
-contact, terrain, dynamics), the metabolic model and ``write_row`` stay numba-inlined; the
+contact, terrain, dynamics) and the metabolic model stay numba-inlined; the
 stiff Jacobian, the LU solves, the reflexes and the tick's helpers measured the same speed.
 
 They are compiled without reference counting (``_nrt=False``, see dynamics NO_NRT): they

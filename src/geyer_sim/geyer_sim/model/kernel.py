@@ -187,7 +187,7 @@ def ce_force_and_fl(y, C, W, out_fce, out_fl, out_lnorm):
         out_lnorm[i] = l_norm
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")  # numba IR: inside its callers
+@numba.njit(cache=True, error_model="numpy", _nrt=False)  # one compiled level: loops, wrappers, observe
 def write_row(y, z, assist_phi, t, met_power, stance_delayed, C, W, row):
     """The record row of state y at time t into ``row``, from the workspace W of a
     ``derivatives`` call at y (its muscle, joint and contact quantities)."""
@@ -359,7 +359,7 @@ def _ticks_adaptive_loop(
             return n, n_rows, FALL_NON_FINITE
         t = 0.0
         h_prop = h_state[0]
-        stage1 = STAGE1_HAVE_F
+        stage1 = np.int64(STAGE1_HAVE_F)  # not a literal: one compiled signature of the step
         while T - t > 1e-12:
             h = min(h_prop, T - t)
             err = ros2w_step(
@@ -442,7 +442,7 @@ def _ticks_adaptive_foh_loop(
             stim_tick[i] = z[Z_STIM + i]
         t = 0.0
         h_prop = h_state[0]
-        stage1 = STAGE1_HAVE_F
+        stage1 = np.int64(STAGE1_HAVE_F)  # not a literal: one compiled signature of the step
         while T - t > 1e-12:
             h = min(h_prop, T - t)
             th0 = t / T
