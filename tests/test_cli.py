@@ -175,3 +175,15 @@ def test_an_integrator_without_dt_gets_its_own_step():
     assert overrides("integrator", "rk4", "dt", 1e-5)["integration.dt_s"] == 1e-5
     assert overrides("integrator", "rk4", "set", "integration.dt_s=5e-5")["integration.dt_s"] == 5e-5
     assert "integration.dt_s" not in overrides()
+
+
+def test_a_start_that_will_compile_says_so_first(tmp_path, monkeypatch, capsys):
+    # a fresh install's first simulate blocks for a cold compile: the line comes before it
+    from geyer_sim.model import warmup
+
+    monkeypatch.setattr(warmup, "kernels_cached", lambda integrator="ros2w_foh": False)
+    assert cli.main(["simulate", "--duration", "0.01", "--summary", str(tmp_path / "s.json"), "--no-progress"]) == 0
+    assert "compiling the model kernels" in capsys.readouterr().err
+    monkeypatch.setattr(warmup, "kernels_cached", lambda integrator="ros2w_foh": True)
+    assert cli.main(["simulate", "--duration", "0.01", "--summary", str(tmp_path / "s.json"), "--no-progress"]) == 0
+    assert "compiling" not in capsys.readouterr().err

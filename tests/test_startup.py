@@ -65,3 +65,14 @@ def test_an_empty_cache_is_detected(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True, env=env)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_the_compile_notice_follows_the_cache(tmp_path):
+    code = "from geyer_sim.model.warmup import cold_compile_notice; print(cold_compile_notice() is None)"
+    empty = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True, env=empty)
+    assert out.stdout.split() == ["False"]  # an empty cache: the notice is printed
+    fill = ("from geyer_sim.model.parameters import load_parameters; from geyer_sim.model.simulation "
+            "import Simulation; Simulation(load_parameters()).run(0.01); ")
+    warm = subprocess.run([sys.executable, "-c", fill + code], check=True, capture_output=True, text=True)
+    assert warm.stdout.split() == ["True"]  # this tree's cache, filled (or loaded) by the first line

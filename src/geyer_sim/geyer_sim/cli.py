@@ -302,9 +302,14 @@ def _prepare_simulate(
 ) -> tuple[Any, Any, Any, Any]:
     """Validate the inputs and build (params, controller, hook, simulation); CliError if bad.
     ``keep_history=False``: the simulation keeps no record (the caller streams the rows)."""
-    from geyer_sim.model.device import integrator_accuracy_warning, load_device
+    from geyer_sim.model.device import (
+        integration_with_device,
+        integrator_accuracy_warning,
+        load_device,
+    )
     from geyer_sim.model.parameters import load_parameters
     from geyer_sim.model.simulation import Simulation
+    from geyer_sim.model.warmup import cold_compile_notice
 
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise CliError(f"--duration: got {args.duration:g}, allowed: a number of seconds > 0")
@@ -321,6 +326,9 @@ def _prepare_simulate(
             )
             controller, hook = _load_controller(args.controller, controller_params, from_file)
         device = None if args.device is None else load_device(args.device)
+        notice = cold_compile_notice(integration_with_device(params, device).integrator)
+        if notice is not None:
+            print(f"{PROG}: {notice}", file=sys.stderr, flush=True)
         sim = Simulation(params, device=device, keep_history=keep_history)
         warning = integrator_accuracy_warning(device, params)
         if warning is not None:

@@ -36,6 +36,15 @@ def kernels_cached(integrator: str = "ros2w_foh") -> bool | None:
         return None
 
 
+def cold_compile_notice(integrator: str = "ros2w_foh") -> str | None:
+    """The line a front end prints before a start that will compile (None if it will not, or
+    if that cannot be told): the CLI and the walker node say why the first start blocks."""
+    if kernels_cached(integrator) is not False:
+        return None
+    return (f"compiling the model kernels (first run after install or a model change, "
+            f"≈ {COLD_COMPILE_ESTIMATE_S:.0f} s, once)…")
+
+
 def main() -> None:
     from .parameters import REFERENCE_INTEGRATION, load_parameters
     from .simulation import Simulation

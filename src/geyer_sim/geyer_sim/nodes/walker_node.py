@@ -161,7 +161,7 @@ def build_simulation(cfg: WalkerConfig, log: Any = None) -> Any:
     from ..model.parameters import ParameterError, load_parameters, parse_value
     from ..model.simulation import Simulation
     from ..model.terrain import parse_terrain_spec
-    from ..model.warmup import COLD_COMPILE_ESTIMATE_S, kernels_cached
+    from ..model.warmup import cold_compile_notice
 
     overrides: dict[str, Any] = {}
     for text in cfg.overrides:
@@ -188,8 +188,9 @@ def build_simulation(cfg: WalkerConfig, log: Any = None) -> Any:
         from ..model.device import load_device
 
         device = load_device(cfg.device_file)
-    if log is not None and kernels_cached(params.integrator) is False:
-        log(f"compiling the model kernels (first run after install, ≈ {COLD_COMPILE_ESTIMATE_S:.0f} s)…")
+    notice = cold_compile_notice(params.integrator) if log is not None else None
+    if notice is not None:
+        log(notice)
     # The node needs only the current state: no recorded history (bounded memory).
     return Simulation(params, device=device, record_period_s=period, keep_history=False)
 
