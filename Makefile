@@ -74,11 +74,13 @@ $(STAMPS)/editable: $(EDITABLE_DEPS) $(STAMPS)/requirements
 	@test -x $(VENV)/bin/geyer-sim || { echo "setup: $(VENV)/bin/geyer-sim missing after install" >&2; exit 1; }
 	@mkdir -p $(STAMPS) && touch $@
 
-# Compiles the numba kernels of both integrators once (≈ 1 min) so that the first run starts at once; the cache
-# lives next to the sources and is refreshed whenever the model changes.
+# Compiles the numba kernels of both integrators once (≈ 1 min; the cache lives next to the sources), then
+# builds the ahead-of-time compiled core from it (geyer_sim/model/_core_aot*.so, ≈ 20 s), so that no process
+# compiles at its first step; both are redone whenever the model changes.
 MODEL_SOURCES := $(wildcard $(ROOT)/src/geyer_sim/geyer_sim/model/*.py)
 $(STAMPS)/jit: $(MODEL_SOURCES) $(STAMPS)/editable
 	$(VPY) -m geyer_sim.model.warmup
+	$(VPY) -m geyer_sim.model.aot
 	@touch $@
 
 $(WS_STAMP): $(MSGS_SOURCES) $(WS_CONFIG) $(STAMPS)/requirements

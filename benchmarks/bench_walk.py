@@ -21,8 +21,9 @@ baseline with ``NUMBA_OPT=N`` (LLVM optimisation level, numba's default 3; its c
 Targets: ≥ 60× real time on the converged gait (issue 10; issue 2 asked for 20×, 3× of
 today's is what ``--baseline`` checks); speed and stride within 2 %,
 stance within 0.01, first five events within 5 ms of the reference. Issue 10: cold start
-≤ 20 s, warm start ≤ 1.5 s. ``--startup-only`` measures the start-up alone. A benchmark,
-not a test.
+≤ 20 s, warm start ≤ 1.5 s, with the core a user gets (the ahead-of-time compiled one where
+``make setup`` built it, ``model/aot.py``), and for comparison with numba's JIT alone.
+``--startup-only`` measures the start-up alone. A benchmark, not a test.
 
 ``--candidate KEY=VALUE ...``: a candidate default (parameter overrides, e.g.
 ``integration.jacobian=coupled integration.dt_s=5e-4``) against today's default in this tree,
@@ -123,8 +124,9 @@ def compare_with_baseline(src: str, duration_s: float, rounds: int, overrides: d
           f"rows bit for bit the same: {same}; steps this tree {new[0]['steps']}, baseline {old[0]['steps']}")
 
 
-def startup_time_s(cache_dir: str) -> float:
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+def startup_time_s(cache_dir: str, core: str = "auto") -> float:
+    """Wall time of a fresh process to its first steps; ``core``: GEYER_SIM_CORE (model/aot.py)."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir, GEYER_SIM_CORE=core)
     out = subprocess.run(
         [sys.executable, "-c", STARTUP_SNIPPET], env=env, check=True, capture_output=True, text=True
     )
@@ -166,11 +168,19 @@ def main() -> None:
         compare_with_baseline(args.baseline, args.duration, args.rounds, {}, args.baseline_numba_opt)
         return
 
+    from geyer_sim.model import aot
+
+    core = "ahead-of-time compiled core" if aot.available() else f"JIT core ({aot.status()})"
     with tempfile.TemporaryDirectory() as cache:
         cold = startup_time_s(cache)
         warm = startup_time_s(cache)
+    with tempfile.TemporaryDirectory() as cache:
+        cold_jit = startup_time_s(cache, "jit")
+        warm_jit = startup_time_s(cache, "jit")
+    print(f"start-up of a fresh process (import + 10 ms walk), JIT core alone (GEYER_SIM_CORE=jit): cold (empty "
+          f"numba cache) {cold_jit:.1f} s, warm {warm_jit:.2f} s")
     print(
-        f"start-up of a fresh process (import + JIT + 10 ms walk): cold (empty cache) {cold:.1f} s, "
+        f"start-up of a fresh process with the {core}: cold (empty numba cache) {cold:.1f} s, "
         f"target {TARGET_COLD_START_S:.0f} s -> ratio {cold / TARGET_COLD_START_S:.2f}; warm {warm:.2f} s, "
         f"target {TARGET_WARM_START_S:g} s -> ratio {warm / TARGET_WARM_START_S:.2f} (ratio <= 1 meets it)"
     )

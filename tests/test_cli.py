@@ -181,6 +181,7 @@ def test_a_start_that_will_compile_says_so_first(tmp_path, monkeypatch, capsys):
     # a fresh install's first simulate blocks for a cold compile: the line comes before it
     from geyer_sim.model import warmup
 
+    monkeypatch.setenv("GEYER_SIM_CORE", "jit")  # the JIT core (the ahead-of-time one compiles nothing)
     monkeypatch.setattr(warmup, "kernels_cached", lambda integrator="ros2w_foh": False)
     assert cli.main(["simulate", "--duration", "0.01", "--summary", str(tmp_path / "s.json"), "--no-progress"]) == 0
     assert "compiling the model kernels" in capsys.readouterr().err

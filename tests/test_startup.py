@@ -44,6 +44,8 @@ print(json.dumps({"cached_before": cached_before, "compiled": compiled, "loads":
 
 
 def _start(env=None) -> dict:
+    # the JIT core's cache (the ahead-of-time compiled one compiles nothing: test_aot_core.py)
+    env = dict(os.environ if env is None else env, GEYER_SIM_CORE="jit")
     out = subprocess.run([sys.executable, "-c", SNIPPET], check=True, capture_output=True, text=True,
                          env=env)
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -69,10 +71,15 @@ def test_an_empty_cache_is_detected(tmp_path):
 
 def test_the_compile_notice_follows_the_cache(tmp_path):
     code = "from geyer_sim.model.warmup import cold_compile_notice; print(cold_compile_notice() is None)"
-    empty = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    empty = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path), GEYER_SIM_CORE="jit")
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True, env=empty)
     assert out.stdout.split() == ["False"]  # an empty cache: the notice is printed
     fill = ("from geyer_sim.model.parameters import load_parameters; from geyer_sim.model.simulation "
             "import Simulation; Simulation(load_parameters()).run(0.01); ")
-    warm = subprocess.run([sys.executable, "-c", fill + code], check=True, capture_output=True, text=True)
+    jit = dict(os.environ, GEYER_SIM_CORE="jit")
+    warm = subprocess.run([sys.executable, "-c", fill + code], check=True, capture_output=True, text=True, env=jit)
     assert warm.stdout.split() == ["True"]  # this tree's cache, filled (or loaded) by the first line
+    ahead = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    ahead.pop("GEYER_SIM_CORE", None)
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True, env=ahead)
+    assert out.stdout.split() == ["True"]  # the ahead-of-time compiled core: nothing to compile

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import context, kernel
+from . import aot, kernel
 from .body import N_LEG_POINTS, leg_points
 from .constants import ModelConstants, build_constants
 from .device import DeviceSpec, integration_with_device
@@ -26,7 +26,6 @@ from .device_io import DeviceIO
 from .dynamics import make_workspace
 from .integrator import make_stage_buffers, make_w_buffers
 from .metabolics import MetabolicMuscleConstants
-from .muscles import leg_mtu_lengths
 from .parameters import ParameterError, WalkerParameters, load_parameters
 from .sensors import JOINT_NAMES, MUSCLE_NAMES, WalkerSensors, seconds_of_ns
 from .state import (
@@ -205,8 +204,10 @@ class Simulation:
             raise ParameterError(
                 f"record_period_s: {record_period_s:g} s is not a multiple of integration.dt_s = {dt:g} s"
             )
-        self._advance_kernel = {"ros2w": context.advance_adaptive, "ros2w_foh": context.advance_adaptive_foh}.get(
-            self.params.integrator, context.advance_fixed)
+        # the ahead-of-time compiled core where built and current, else numba's JIT (aot.py)
+        self._core = aot.core_for(self.constants)
+        self._advance_kernel = {"ros2w": self._core.advance_adaptive, "ros2w_foh": self._core.advance_adaptive_foh}.get(
+            self.params.integrator, self._core.advance_fixed)
         if self.params.integrator == "ros2w_foh" and min(
                 self.constants.lag_long, self.constants.lag_mid, self.constants.lag_short) < 1:
             raise ParameterError("integration.integrator: ros2w_foh needs every reflex delay to be at least "
@@ -235,7 +236,7 @@ class Simulation:
     def reset(self) -> None:
         """Back to Geyer's initial state (reference §5), empty history and zero delays."""
         C = self.constants
-        self.y = initial_state(self.params, C, self._ny)
+        self.y = initial_state(self.params, C, self._ny, self._core)
         if self.device_io is not None:
             self.device_io.reset()
         self.z = np.zeros(NZ)
@@ -249,8 +250,8 @@ class Simulation:
         self._h_state = np.array([self.constants.dt * 0.1])
         self._power = np.zeros(14)
         self._last_row = np.zeros(kernel.N_COLUMNS)
-        kernel.update_contacts(self.y, self.z, C, self._workspace)
-        kernel.observe(
+        self._core.update_contacts(self.y, self.z, C, self._workspace)
+        self._core.observe(
             self.y, self.z, self._assist_phi, 0.0, self._power, self._stance_delayed, C,
             self._workspace, self._stages.y_stage, self._last_row,
         )
@@ -263,7 +264,7 @@ class Simulation:
         self._tick_toe_off = np.zeros(2, dtype=bool)
         self._chunks: list[np.ndarray] = []
         self._wall_s = 0.0
-        self._context = context.new_context(
+        self._context = self._core.new_context(
             C, self._workspace, self._stages, self._w_buffers, self.y, self.z, self._buffer,
             self._delayed, self._counters, self._h_state, self._assist_phi, self._metabolic,
             self._energy_j, self._stance_delayed, self.step_stats, self._power, self._last_row,
@@ -555,13 +556,15 @@ def error_scales(ny: int = NY) -> np.ndarray:
     return scale
 
 
-def initial_state(params: WalkerParameters, C: ModelConstants, ny: int = NY) -> np.ndarray:
+def initial_state(params: WalkerParameters, C: ModelConstants, ny: int = NY, core=None) -> np.ndarray:
     """Geyer's initial condition (CI/initState, reference §5).
 
     Left ball at (0, 0) with the left foot horizontal; joint angles from the parameters; every
     point moves forward at ``forward_velocity_m_s``; A = A0; l_CE = l_MTU(φ0) − l_slack.
     With a device (``ny`` = NY_DEVICE): no torque, actuators at the joint angles (no deflection).
+    ``core``: the compiled core's functions (``aot.core_for``; default: chosen for C).
     """
+    leg_mtu_lengths = (core if core is not None else aot.core_for(C)).leg_mtu_lengths
     rad = math.radians
     p = params
     ia = "initial_state."

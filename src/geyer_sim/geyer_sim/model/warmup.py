@@ -1,5 +1,8 @@
 """Compile and cache the numba kernels of both integrators (``python -m geyer_sim.model.warmup``).
 
+(``make setup`` then builds the ahead-of-time compiled core from this cache, ``aot.py``; with
+it a process compiles nothing, whatever its numba cache holds.)
+
 The first call of the compiled core compiles it (numba JIT, ≈ ``COLD_COMPILE_ESTIMATE_S``);
 the result is cached next to the sources (``__pycache__``, or ``NUMBA_CACHE_DIR``), so every
 later process loads it (≈ 0.5 s). ``make setup`` runs this once so that the first demo or
@@ -39,7 +42,9 @@ def kernels_cached(integrator: str = "ros2w_foh") -> bool | None:
 def cold_compile_notice(integrator: str = "ros2w_foh") -> str | None:
     """The line a front end prints before a start that will compile (None if it will not, or
     if that cannot be told): the CLI and the walker node say why the first start blocks."""
-    if kernels_cached(integrator) is not False:
+    from . import aot
+
+    if aot.available() or kernels_cached(integrator) is not False:
         return None
     return (f"compiling the model kernels (first run after install or a model change, "
             f"≈ {COLD_COMPILE_ESTIMATE_S:.0f} s, once)…")
