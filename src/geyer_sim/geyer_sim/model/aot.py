@@ -137,8 +137,10 @@ def core_for(C) -> SimpleNamespace:
 
 
 def build(output_dir: Path = MODEL_DIR) -> Path:
-    """Compile the extension into ``output_dir``; returns its path. Types come from a JIT
-    ``Simulation`` of the shipped parameters (every parameter set gives the same ones)."""
+    """Compile the extension into ``output_dir`` (importable only next to the sources, the
+    default); returns its path. Types come from a JIT ``Simulation`` of the shipped
+    parameters (every parameter set gives the same ones, ``type_stamp``). Sets
+    GEYER_SIM_CORE=jit in this process: the build must not load a previous build."""
     os.environ[ENV] = "jit"
     import numba
     from numba.pycc import CC
@@ -217,11 +219,10 @@ def _forward(fn):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description="Build the ahead-of-time compiled core (geyer_sim.model._core_aot).")
-    parser.add_argument("--output-dir", type=Path, default=MODEL_DIR, help="where (default: next to the sources)")
-    args = parser.parse_args()
+    argparse.ArgumentParser(description="Build the ahead-of-time compiled core (geyer_sim.model._core_aot) "
+                            "next to the model's sources, for this machine's CPU.").parse_args()
     start = time.perf_counter()
-    path = build(args.output_dir)
+    path = build()
     print(f"geyer_sim: ahead-of-time compiled core {path} built in {time.perf_counter() - start:.1f} s")
 
 
