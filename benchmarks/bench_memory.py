@@ -5,12 +5,15 @@ prints its peak resident memory (``resource.getrusage(RUSAGE_CHILDREN).ru_maxrss
 speed (simulated seconds per CPU second of the child, so other load on the machine does not
 count; and per wall second), then the long walk's figures relative to the short one.
 
-    .venv/bin/python benchmarks/bench_memory.py [--durations 30 600] [--full-history]
+    .venv/bin/python benchmarks/bench_memory.py [--durations 30 600] [--full-history] [--repeat 3]
 
 Targets (issue 10, item 6): a 1 hour walk (``--durations 30 3600``) stays under 500 MB and
 runs as fast per simulated second as a 30 s walk (ratio ≥ 0.95). ``--full-history`` adds
 ``--plots``, which keeps the whole record (the path of every run before the streamed
-summary), for comparison. A benchmark, not a test.
+summary), for comparison. ``--repeat N``: the start-up (a 0.1 s walk) and every walk of up to
+60 s are run N times, interleaved, and their median CPU time kept: the 30 s walk is mostly
+start-up (≈ 2.5 of ≈ 3 CPU s), so one run's noise in either moves its speed by ±20 %. A
+benchmark, not a test.
 """
 
 from __future__ import annotations
@@ -64,13 +67,20 @@ def main() -> None:
     parser.add_argument("--durations", type=float, nargs="+", default=[30.0, 600.0])
     parser.add_argument("--full-history", action="store_true",
                         help="also run each duration with --plots (whole record kept)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of the start-up and of walks ≤ 60 s")
     args = parser.parse_args()
-    base = measure(0.1, False)  # start-up (imports, cache load), subtracted from the speeds
+    short = [d for d in args.durations if d <= 60.0]
+    runs: dict[float, list[dict]] = {0.1: [], **{d: [] for d in short}}
+    for _ in range(max(1, args.repeat)):  # interleaved, so that a change of the VM's speed hits all alike
+        for d, done in runs.items():
+            done.append(measure(d, False))
+    medians = {d: sorted(rs, key=lambda r: r["cpu_s"])[len(rs) // 2] for d, rs in runs.items()}
+    base = medians[0.1]  # start-up (imports, cache load), subtracted from the speeds
     print(f"start-up of `simulate` (0.1 s walk): {base['cpu_s']:.2f} CPU s, peak {base['peak_mb']:.1f} MB")
     modes = [False, True] if args.full_history else [False]
     for full in modes:
         label = "full history (--plots)" if full else "streamed summary"
-        results = [measure(d, full) for d in args.durations]
+        results = [medians[d] if (d in medians and not full) else measure(d, full) for d in args.durations]
         for r in results:
             r["rtf_walk"] = (r["duration_s"] - base["duration_s"]) / max(r["cpu_s"] - base["cpu_s"], 1e-9)
             print(

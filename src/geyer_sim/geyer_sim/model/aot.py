@@ -33,7 +33,7 @@ EXTENSION = "_core_aot"
 MODEL_DIR = Path(__file__).resolve().parent
 ENV = "GEYER_SIM_CORE"  # auto (default) | jit | aot
 _ENTRY_POINTS = ("new_context", "advance_adaptive", "advance_adaptive_foh", "advance_fixed", "observe",
-                 "update_contacts", "leg_mtu_lengths")
+                 "update_contacts", "leg_mtu_lengths", "leg_points")
 
 
 def source_stamp() -> int:
@@ -70,12 +70,13 @@ def type_stamp(C) -> int:
 
 
 def _jit_core() -> SimpleNamespace:
-    from . import context, kernel, muscles
+    from . import body, context, kernel, muscles
 
     return SimpleNamespace(
         kind="jit", new_context=context.new_context, advance_adaptive=context.advance_adaptive,
         advance_adaptive_foh=context.advance_adaptive_foh, advance_fixed=context.advance_fixed,
         observe=kernel.observe, update_contacts=kernel.update_contacts, leg_mtu_lengths=muscles.leg_mtu_lengths,
+        leg_points=body.leg_points,
     )
 
 
@@ -118,8 +119,20 @@ def status(C=None) -> str:
 
 
 def core_for(C) -> SimpleNamespace:
-    """The core functions (attributes ``_ENTRY_POINTS``, ``kind`` 'aot' or 'jit') for constants C."""
+    """The core functions (attributes ``_ENTRY_POINTS``, ``kind`` 'aot' or 'jit') for constants C.
+
+    The last answer is kept for the same record C (and choice): a caller per tick, such as
+    ``simulation.body_points_of``, then pays no ``type_stamp``."""
     choice = os.environ.get(ENV, "auto")
+    last = _loaded.get("last")
+    if last is not None and last[0] is C and last[1] == choice:
+        return last[2]
+    core = _choose_core(C, choice)
+    _loaded["last"] = (C, choice, core)
+    return core
+
+
+def _choose_core(C, choice: str) -> SimpleNamespace:
     if choice not in ("auto", "jit", "aot"):
         raise ValueError(f"{ENV}: got {choice!r}, allowed: auto, jit, aot")
     why = f"{ENV}=jit"
@@ -189,6 +202,10 @@ def build(output_dir: Path = MODEL_DIR) -> Path:
     export("update_contacts", numba.void(vec, vec, typeof(C), typeof(W)),
            lambda y, z, C, W: update_contacts(y, z, C, W))
     export("leg_mtu_lengths", numba.void(vec, typeof(C), vec), lambda phi, C, out: leg_mtu_lengths(phi, C, out))
+    leg_points = core.leg_points  # the stick figure's points (Simulation.body_points, the markers)
+    mat, cube = numba.float64[:, ::1], numba.float64[:, :, ::1]
+    export("leg_points", numba.void(vec, vec, numba.int64, typeof(C), mat, mat, mat, cube, mat),
+           lambda q, qd, leg, C, coef, pos, vel, jac, bias: leg_points(q, qd, leg, C, coef, pos, vel, jac, bias))
     _compile_releasing_the_gil(cc)
     return next(output_dir.glob(f"{EXTENSION}.*"))
 

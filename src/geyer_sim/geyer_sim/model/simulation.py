@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import aot, kernel
-from .body import N_LEG_POINTS, leg_points
+from .body import N_LEG_POINTS
 from .constants import ModelConstants, build_constants
 from .device import DeviceSpec, integration_with_device
 from .device_io import DeviceIO
@@ -527,6 +527,7 @@ def body_points_of(q: np.ndarray, C: ModelConstants) -> dict[str, tuple[float, f
     bias = np.zeros((N_LEG_POINTS, 2))
     coef = np.zeros((8, 3))
     qd = np.zeros(NQ)
+    leg_points = aot.core_for(C).leg_points
     out = {
         "hip": (float(q[IX_HIP]), float(q[IY_HIP])),
         "hat": (
