@@ -139,3 +139,16 @@ def test_the_loop_releases_the_gil():
     worker.join()
     # holding the GIL the main thread ran ≈ 1 % of the call; releasing it, 30-50 %
     assert ran / (state["call_s"] * rate) > 0.1
+
+
+@pytest.mark.ros
+def test_the_walker_node_compiles_nothing_either(ros_procs, tmp_path):
+    # its markers (stick figure, ground line) once started numba's JIT at the first marker
+    geyer_sim = os.path.join(os.path.dirname(sys.executable), "geyer-sim")
+    env = ros_procs.env(NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    env.pop(aot.ENV, None)
+    proc = ros_procs.spawn([geyer_sim, "launch", "--duration", "1.5"], env=env)
+    assert proc.wait(timeout=120) == 0, ros_procs.output(proc)
+    assert "walker ended" in ros_procs.output(proc)
+    compiled = sorted(p.name for p in (tmp_path / "numba").rglob("*.nbi"))
+    assert compiled == []

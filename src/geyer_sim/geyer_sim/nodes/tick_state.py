@@ -24,7 +24,12 @@ from ..model.constants import TERRAIN_CODES
 from ..model.sensors import WalkerSensors, seconds_of_ns
 from ..model.simulation import CLINICAL_OFFSET_RAD, PHI_TO_JOINT, Simulation
 from ..model.state import IA_HAT, IX_HIP, NQ
-from ..model.terrain import ground_height_at
+from ..model.terrain import ground_height_at as _compiled_ground_height_at
+
+# The terrain law in plain Python (numba's Python original of the compiled one, the same
+# arithmetic): calling the compiled one from here would start numba's JIT in a process whose
+# core is the ahead-of-time compiled one (model/aot.py), at the first marker of a walk.
+ground_height_at = _compiled_ground_height_at.py_func
 
 #: Extra JointState entry after the six joints: trunk pitch (forward lean positive, rad).
 TRUNK_JOINT_NAME = "trunk_pitch"
