@@ -10,9 +10,11 @@ count; and per wall second), then the long walk's figures relative to the short 
 Targets (issue 10, item 6): a 1 hour walk (``--durations 30 3600``) stays under 500 MB and
 runs as fast per simulated second as a 30 s walk (ratio ≥ 0.95). ``--full-history`` adds
 ``--plots``, which keeps the whole record (the path of every run before the streamed
-summary), for comparison. ``--repeat N``: the start-up (a 0.1 s walk) and every walk of up to
-60 s are run N times, interleaved, and their median CPU time kept: the 30 s walk is mostly
-start-up (≈ 2.5 of ≈ 3 CPU s), so one run's noise in either moves its speed by ±20 %. A
+summary), for comparison. The speed per simulated second is the walk's own CPU time as
+``simulate`` reports it (``walk_cpu_s`` in the summary: the walk and its streamed outputs,
+start-up excluded); subtracting a separately measured start-up from a 30 s walk's process
+time, which is mostly start-up, moved its speed by ±20 %. ``--repeat N``: the start-up (a
+0.1 s walk) and every walk of up to 60 s are run N times, interleaved, and the median kept. A
 benchmark, not a test.
 """
 
@@ -58,6 +60,7 @@ def measure(duration_s: float, full_history: bool) -> dict:
         "rtf_cpu": sim_s / usage["cpu_s"],
         "rtf_wall": sim_s / usage["wall_s"],
         "core_rtf": s["realtime_factor"],  # the compiled loop alone (its wall time)
+        "rtf_walk": sim_s / s["walk_cpu_s"],  # the walk and its streamed outputs, in the child's own CPU time
         "fell": s["fell"],
     }
 
@@ -75,18 +78,17 @@ def main() -> None:
         for d, done in runs.items():
             done.append(measure(d, False))
     medians = {d: sorted(rs, key=lambda r: r["cpu_s"])[len(rs) // 2] for d, rs in runs.items()}
-    base = medians[0.1]  # start-up (imports, cache load), subtracted from the speeds
+    base = medians[0.1]  # start-up (imports, cache load)
     print(f"start-up of `simulate` (0.1 s walk): {base['cpu_s']:.2f} CPU s, peak {base['peak_mb']:.1f} MB")
     modes = [False, True] if args.full_history else [False]
     for full in modes:
         label = "full history (--plots)" if full else "streamed summary"
         results = [medians[d] if (d in medians and not full) else measure(d, full) for d in args.durations]
         for r in results:
-            r["rtf_walk"] = (r["duration_s"] - base["duration_s"]) / max(r["cpu_s"] - base["cpu_s"], 1e-9)
             print(
                 f"{label:24s} {r['duration_s']:7.0f} s walk: peak {r['peak_mb']:7.1f} MB "
                 f"({r['peak_mb'] / TARGET_PEAK_MB:.2f} of {TARGET_PEAK_MB:.0f} MB), "
-                f"{r['rtf_walk']:5.1f}x real time per CPU s of walking (start-up subtracted), "
+                f"{r['rtf_walk']:5.1f}x real time per CPU s of walking (the summary's walk_cpu_s), "
                 f"{r['rtf_cpu']:5.1f}x whole process, {r['rtf_wall']:5.1f}x wall, "
                 f"core {r['core_rtf']:5.1f}x; fell={r['fell']}"
             )

@@ -20,7 +20,7 @@ SUMMARY_KEYS = (
     "knee_swing_peak_flexion_deg", "metabolic_cost_of_transport_j_per_kg_m", "events",
     "integrator", "dt_s", "wall_time_s", "realtime_factor",
 )
-TIMING_KEYS = ("wall_time_s", "realtime_factor")
+TIMING_KEYS = ("wall_time_s", "realtime_factor", "walk_cpu_s")
 
 
 @pytest.fixture(scope="module")

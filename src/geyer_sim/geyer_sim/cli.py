@@ -20,6 +20,7 @@ import argparse
 import json
 import math
 import sys
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -385,6 +386,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         sim.time_s, args.duration,
         enabled=not args.no_progress and args.duration >= PROGRESS_MIN_DURATION_S,
     )
+    walk_cpu0 = time.process_time()
     try:
         if hook is not None:
             result = sim.run(
@@ -405,6 +407,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if batcher is not None:
         batcher.flush()
     summary = online.summary(result) if online is not None else summarise(result)
+    # the walk with what it streams (summary, CSV, bag), without the start-up: its cost per
+    # simulated second is comparable between walks of any length (benchmarks/bench_memory.py)
+    summary["walk_cpu_s"] = time.process_time() - walk_cpu0
     summary["inputs"] = {
         "params": args.params or "simulink",
         "set": list(args.set),
