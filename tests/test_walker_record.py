@@ -159,6 +159,15 @@ def test_walker_waits_for_the_node_it_is_told_to(ros_procs) -> None:
     stop_process(walker)
 
 
+def test_walker_waits_for_the_publishers_it_is_told_to(ros_procs) -> None:
+    walker = ros_procs.spawn(walker_args(real_time_factor=0.0, duration=0.5, wait_for_publishers=1))
+    ros_procs.wait_for_line(walker, "waiting for 1 assist_torque publishers", timeout_s=120)
+    time.sleep(2.0)  # a walker that did not wait would have walked its 0.5 s by now
+    assert walker.poll() is None, ros_procs.output(walker)
+    assert "walking from t = 0" not in ros_procs.output(walker)
+    stop_process(walker)
+
+
 def test_free_running_walker_records_every_tick_of_the_headless_walk(ros_procs, tmp_path: Path) -> None:
     """Free-running, the walker's core runs a block ahead on a worker thread
     (``nodes/core_pipeline.py``): still every tick from t = 0 is published and recorded, the
@@ -215,8 +224,10 @@ def test_free_running_walker_applies_assistance(ros_procs, tmp_path: Path) -> No
     bag = tmp_path / "assisted"
     probe = Probe()
     try:
+        # wait_for_publishers: free-running, the walk takes ≈ 0.3 s of wall time; a CI run once
+        # saw no command accepted in it (the walker had not yet matched the probe's publisher)
         walker = ros_procs.spawn(walker_args(real_time_factor=0.0, duration=duration_s, record=str(bag),
-                                             wait_for_subscribers=1))
+                                             wait_for_subscribers=1, wait_for_publishers=1))
         deadline = time.monotonic() + 120.0
         while walker.poll() is None and time.monotonic() < deadline:
             probe.send("const", ["left_hip"], [15.0])

@@ -20,6 +20,7 @@
     status_rate: 10.0              # Hz (sim), geyer_msgs/WalkerStatus
     wait_for_subscribers: 0        # before the first tick, wait for this many subscribers per state topic
     wait_for_node: ""             # ... and until the node of this name (e.g. recorder) subscribes to every state topic
+    wait_for_publishers: 0         # ... and until assist_torque has this many publishers (a controller's first commands count)
     record: ""                     # rosbag2 bag directory the walker writes its topics and the assistance into (must not exist); "" = none
     record_compression: zstd       # zstd | lz4 | none, chunk compression of the record bag
     device_file: ""                # device (exoskeleton) YAML or hip_exo, ankle_exo, ankle_emulator; "" = the ideal device

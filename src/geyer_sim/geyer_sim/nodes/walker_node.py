@@ -151,6 +151,7 @@ class WalkerConfig:
     record_compression: str = "zstd"
     device_file: str = ""
     wait_for_node: str = ""
+    wait_for_publishers: int = 0
 
 
 def build_simulation(cfg: WalkerConfig, log: Any = None) -> Any:
@@ -351,6 +352,10 @@ class WalkerNode(Node):
         wait_node = d("wait_for_node", "", c.string_descriptor(
             "before the first tick, wait until the node of this name (e.g. recorder, or "
             "/ns/recorder) subscribes to every state topic, then 0.5 s more; empty = do not")).value
+        wait_pubs = d("wait_for_publishers", 0, c.int_descriptor(
+            "before the first tick, wait until assist_torque has this many publishers (e.g. a "
+            "controller whose first commands must count in a free-running walk), then 0.5 s more",
+            0, 100)).value
         if on_fall not in ON_FALL:
             raise ValueError(f"on_fall: got {on_fall!r}, allowed: one of {', '.join(ON_FALL)}")
         sources = tuple(s for s in sources if s)
@@ -363,7 +368,7 @@ class WalkerNode(Node):
             assist_limits_nm=tuple(limits), assist_timeout_s=a_timeout, duration_s=duration,
             on_fall=on_fall, markers_rate_hz=markers, status_rate_hz=status,
             wait_for_subscribers=wait_subs, record=record, record_compression=record_compression,
-            device_file=device_file, wait_for_node=wait_node,
+            device_file=device_file, wait_for_node=wait_node, wait_for_publishers=wait_pubs,
         )
 
     def _on_set_parameters(self, params: list) -> Any:
@@ -548,7 +553,7 @@ class WalkerNode(Node):
         self.executor_ = executor
         self._stop = stop
         state = self._restart()
-        if self.cfg.lockstep or self.cfg.wait_for_subscribers or self.cfg.wait_for_node:
+        if self.cfg.lockstep or self.cfg.wait_for_subscribers or self.cfg.wait_for_node or self.cfg.wait_for_publishers:
             self._wait_for_peers()
             # a line harnesses can wait for: stamps and pacing start here, not at start-up
             self.get_logger().info("peers matched: walking from t = 0")
@@ -675,7 +680,7 @@ class WalkerNode(Node):
 
     def _wait_for_peers(self) -> None:
         """Before the first tick: wait until lockstep sources and subscribers are matched."""
-        need_pubs = len(self.cfg.lockstep_sources) if self.cfg.lockstep else 0
+        need_pubs = max(len(self.cfg.lockstep_sources) if self.cfg.lockstep else 0, self.cfg.wait_for_publishers)
         need_subs = self.cfg.wait_for_subscribers
         state_pubs = [self.pub_joints, self.pub_gait, self.pub_muscles, *self.pub_grf, self.pub_status]
         last_log = time.perf_counter()
@@ -690,7 +695,7 @@ class WalkerNode(Node):
             readers = self.pub_joints.get_subscription_count()  # a controller, or one on the
             if self.device is not None:  # device's measurements (remapped)
                 readers += self.device.pub_joints.get_subscription_count()
-            lockstep_ok = not self.cfg.lockstep or (pubs >= need_pubs and readers >= 1)
+            lockstep_ok = pubs >= need_pubs and (not self.cfg.lockstep or readers >= 1)
             node_missing = [p.topic_name for p in state_pubs if not self._node_subscribes(p.topic_name)]
             if lockstep_ok and subs >= self.cfg.wait_for_subscribers and not node_missing:
                 break
