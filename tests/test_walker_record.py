@@ -160,7 +160,9 @@ def test_walker_waits_for_the_node_it_is_told_to(ros_procs) -> None:
 
 
 def test_walker_waits_for_the_publishers_it_is_told_to(ros_procs) -> None:
-    walker = ros_procs.spawn(walker_args(real_time_factor=0.0, duration=0.5, wait_for_publishers=1))
+    # its own namespace: a probe of another test in this process may still publish /walker/assist_torque
+    walker = ros_procs.spawn(walker_args(real_time_factor=0.0, duration=0.5, wait_for_publishers=1)
+                             + ["-r", "__ns:=/waits_for_publishers"])
     ros_procs.wait_for_line(walker, "waiting for 1 assist_torque publishers", timeout_s=120)
     time.sleep(2.0)  # a walker that did not wait would have walked its 0.5 s by now
     assert walker.poll() is None, ros_procs.output(walker)
@@ -222,12 +224,14 @@ def test_free_running_walker_applies_assistance(ros_procs, tmp_path: Path) -> No
 
     duration_s = 1.5  # 15 N·m held on one hip topples the walker after ≈ 2.4 s
     bag = tmp_path / "assisted"
-    probe = Probe()
+    ns = "/assisted"  # its own namespace, so the publisher waited for is this probe's
+    probe = Probe(ns)
     try:
         # wait_for_publishers: free-running, the walk takes ≈ 0.3 s of wall time; a CI run once
         # saw no command accepted in it (the walker had not yet matched the probe's publisher)
         walker = ros_procs.spawn(walker_args(real_time_factor=0.0, duration=duration_s, record=str(bag),
-                                             wait_for_subscribers=1, wait_for_publishers=1))
+                                             wait_for_subscribers=1, wait_for_publishers=1)
+                                 + ["-r", f"__ns:={ns}"])
         deadline = time.monotonic() + 120.0
         while walker.poll() is None and time.monotonic() < deadline:
             probe.send("const", ["left_hip"], [15.0])
@@ -238,7 +242,7 @@ def test_free_running_walker_applies_assistance(ros_procs, tmp_path: Path) -> No
     stats = stats_line(ros_procs.output(walker), "walker-stats")
     assert stats["reason"] == "duration" and stats["assist_accepted"] > 50 and stats["pipelined_blocks"] > 0, stats
     hip = {}
-    for m in read_messages(bag, topics=["/walker/joint_states"], decode=True):
+    for m in read_messages(bag, topics=[f"{ns}/joint_states"], decode=True):
         st = m.message.header.stamp
         hip[st.sec * 1_000_000_000 + st.nanosec] = m.message.position[0]
     assert len(hip) == round(duration_s * 1e3) + 1
